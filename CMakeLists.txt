@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.25)
+project(oedo VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Bit-for-bit reproducibility on one build: no fast-math, no FMA contraction surprises.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(OEDO_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+configure_file(include/oedo/version.hpp.in ${CMAKE_BINARY_DIR}/generated/oedo/version.hpp @ONLY)
+
+# The library: physics (model, energy), initial states (build), scenes and files (scene, io),
+# and the solvers. The CLI is a thin layer on top.
+file(GLOB_RECURSE OEDO_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER OEDO_SOURCES EXCLUDE REGEX "src/cli/")
+add_library(oedo_core STATIC ${OEDO_SOURCES})
+target_include_directories(oedo_core PUBLIC include ${CMAKE_BINARY_DIR}/generated ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(oedo_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(oedo_core PUBLIC Eigen3::Eigen NLopt::nlopt ${HDF5_C_LIBRARIES}
+  tomlplusplus::tomlplusplus fmt::fmt ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+
+file(GLOB_RECURSE OEDO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(oedo ${OEDO_CLI_SOURCES})
+target_link_libraries(oedo PRIVATE oedo_core CLI11::CLI11)
+
+if(OEDO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test executable per room (tests/model, tests/energy, ...), mirroring src/.
+  file(GLOB OEDO_TEST_ROOMS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/tests/*)
+  foreach(room_dir ${OEDO_TEST_ROOMS})
+    get_filename_component(room ${room_dir} NAME)
+    file(GLOB room_sources CONFIGURE_DEPENDS ${room_dir}/*.cpp)
+    if(NOT IS_DIRECTORY ${room_dir} OR room STREQUAL "support" OR NOT room_sources)
+      continue()
+    endif()
+    add_executable(test_${room} ${room_sources})
+    target_include_directories(test_${room} PRIVATE tests)
+    target_link_libraries(test_${room} PRIVATE oedo_core GTest::gtest_main)
+    target_compile_definitions(test_${room} PRIVATE
+      OEDO_BINARY="$<TARGET_FILE:oedo>" OEDO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    add_dependencies(test_${room} oedo)
+    gtest_discover_tests(test_${room} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()

@@ -1,0 +1,33 @@
+#pragma once
+// The energy terms of the enthalpy, one file each under src/energy/. Each adds its value to the
+// returned total and its gradient / Hessian to the assembly, over the dofs of the map.
+#include "oedo/energy/assembly.hpp"
+#include "oedo/energy/dof_map.hpp"
+#include "oedo/model/model.hpp"
+#include "oedo/model/state.hpp"
+
+namespace oedo {
+
+/// Harmonic springs between bonded pins: sum k (l - l_o)^2 / 2.
+double add_bond_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);
+
+struct CoreResult {
+  double energy = 0.0;
+  double max_overlap = 0.0;  ///< largest pair overlap delta = 2a - r
+  int contacts = 0;          ///< pairs with delta > 0
+};
+/// Soft core of overlapping pairs (and its hard-limit barrier), pairs from a cell list.
+CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);
+
+/// Piston walls: the core law of overlap a - (distance to the wall). Zero without walls.
+CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);
+
+/// The work of the load at pressure P (simulation units): P A H (piston), P V (bulk), or the slab
+/// potential with the centre-of-mass constraint folded in (the imbalance spread over all spheres).
+double add_load_energy(const State& state, const DofMap& dofs, const Model& model, double pressure,
+                       Assembly& out);
+
+/// Recomputes which spheres intersect the bottom and top slabs of thickness a.
+SlabMembership slab_membership(const State& state, double a);
+
+}  // namespace oedo

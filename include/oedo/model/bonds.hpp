@@ -1,0 +1,43 @@
+#pragma once
+// Bond topology: which pin of which sphere is tied to which, with each pin holding at most one.
+#include <cstdint>
+#include <vector>
+
+namespace oedo {
+
+struct Bond {
+  int i, p;  ///< sphere i, pin p (index into that sphere's pins)
+  int j, q;  ///< sphere j, pin q
+  friend bool operator==(const Bond&, const Bond&) = default;
+};
+
+/// Bonds plus a pin-occupancy table, kept consistent by add/remove.
+class BondList {
+ public:
+  BondList() = default;
+  BondList(int n_spheres, int pins_per_sphere);
+
+  const std::vector<Bond>& bonds() const { return bonds_; }
+  int size() const { return static_cast<int>(bonds_.size()); }
+  bool pin_free(int sphere, int pin) const { return owner_[index(sphere, pin)] < 0; }
+  int pins_per_sphere() const { return pins_per_sphere_; }
+
+  /// Adds a bond; both pins must be free and the spheres distinct.
+  void add(const Bond& b);
+  /// Removes the bonds whose flag is set; keeps the order of the rest.
+  void remove_if_flagged(const std::vector<char>& flagged);
+  void clear();
+
+  /// Number of bonds held by each sphere.
+  std::vector<int> count_per_sphere(int n_spheres) const;
+
+ private:
+  std::size_t index(int sphere, int pin) const {
+    return static_cast<std::size_t>(sphere) * pins_per_sphere_ + pin;
+  }
+  int pins_per_sphere_ = 0;
+  std::vector<Bond> bonds_;
+  std::vector<int> owner_;  ///< bond index holding each pin, -1 if free
+};
+
+}  // namespace oedo

@@ -1,0 +1,30 @@
+#pragma once
+// The simulation cell: periodic in x and y always, in z only for the bulk model.
+#include <Eigen/Core>
+
+namespace oedo {
+
+struct PeriodicBox {
+  Eigen::Vector3d length{11.0, 11.0, 0.0};  ///< L_x, L_y, L_z (L_z used only when periodic)
+  bool periodic_z = false;
+
+  bool periodic(int axis) const { return axis < 2 || periodic_z; }
+
+  /// The shortest periodic image of a separation vector.
+  Eigen::Vector3d minimum_image(Eigen::Vector3d d) const {
+    for (int c = 0; c < 3; ++c)
+      if (periodic(c)) d[c] -= length[c] * std::nearbyint(d[c] / length[c]);
+    return d;
+  }
+
+  /// A position folded into the primary cell [0, L) along periodic axes.
+  Eigen::Vector3d wrap(Eigen::Vector3d x) const {
+    for (int c = 0; c < 3; ++c)
+      if (periodic(c)) x[c] -= length[c] * std::floor(x[c] / length[c]);
+    return x;
+  }
+
+  double area() const { return length.x() * length.y(); }
+};
+
+}  // namespace oedo

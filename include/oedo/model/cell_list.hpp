@@ -1,0 +1,54 @@
+#pragma once
+// Neighbour search by cell lists: all sphere pairs closer than a cutoff in O(N) time.
+// Periodic axes wrap; the non-periodic z axis spans the extent of the positions.
+#include <Eigen/Core>
+#include <vector>
+
+#include "oedo/model/box.hpp"
+
+namespace oedo {
+
+class CellList {
+ public:
+  /// Requires every periodic box length to exceed 2 * cutoff (a unique minimum image).
+  CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& positions, double cutoff);
+
+  /// Calls f(i, j, d) once for each pair i < j with |d| < cutoff, d the minimum image of x_j - x_i.
+  /// The order is a deterministic function of the positions.
+  template <class F>
+  void for_each_pair(F&& f) const {
+    const double cut2 = cutoff_ * cutoff_;
+    for (int c = 0; c < n_cells_; ++c) {
+      for (int nb : neighbours_[c]) {
+        if (nb < c) continue;
+        for (int a = start_[c]; a < start_[c + 1]; ++a) {
+          const int i = sorted_[a];
+          for (int b = (nb == c ? a + 1 : start_[nb]); b < start_[nb + 1]; ++b) {
+            int u = i, v = sorted_[b];
+            Eigen::Vector3d d = box_.minimum_image((*positions_)[v] - (*positions_)[u]);
+            if (d.squaredNorm() >= cut2) continue;
+            if (u > v) {
+              std::swap(u, v);
+              d = -d;
+            }
+            f(u, v, d);
+          }
+        }
+      }
+    }
+  }
+
+  /// All pairs as (i, j) with i < j, sorted: a stable order independent of the cell layout.
+  std::vector<std::pair<int, int>> sorted_pairs() const;
+
+ private:
+  PeriodicBox box_;
+  const std::vector<Eigen::Vector3d>* positions_;
+  double cutoff_;
+  int n_cells_ = 0;
+  std::vector<int> start_;                    ///< first sorted index of each cell, size n_cells + 1
+  std::vector<int> sorted_;                   ///< sphere indices grouped by cell
+  std::vector<std::vector<int>> neighbours_;  ///< distinct neighbour cells (self included)
+};
+
+}  // namespace oedo

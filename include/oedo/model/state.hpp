@@ -1,0 +1,47 @@
+#pragma once
+// The configuration of the system: what changes during a run. Pins are fixed in each sphere's
+// body frame; their world position is x_i + a R(q_i) u.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "oedo/model/bonds.hpp"
+#include "oedo/model/box.hpp"
+
+namespace oedo {
+
+/// Rigid, frictionless walls normal to z (piston loading).
+struct Walls {
+  double bottom = 0.0;
+  double top = 0.0;
+  double height() const { return top - bottom; }
+};
+
+/// Which spheres feel the slab pressure (slab loading), a bitmask per sphere: kSlabBottom, kSlabTop.
+using SlabMembership = std::vector<signed char>;
+inline constexpr signed char kSlabBottom = 1;
+inline constexpr signed char kSlabTop = 2;
+
+struct State {
+  PeriodicBox box;
+  std::vector<Eigen::Vector3d> position;
+  std::vector<Eigen::Quaterniond> orientation;  ///< unit quaternions, body to world
+  std::vector<int> aggregate;                   ///< aggregate each sphere came from
+  int pins_per_sphere = 0;
+  std::vector<Eigen::Vector3d> pins;            ///< body-frame unit vectors, N * n_t
+  BondList bonds;
+  bool has_walls = false;
+  Walls walls;
+  SlabMembership slab;  ///< empty unless the slab model is used
+
+  int size() const { return static_cast<int>(position.size()); }
+  const Eigen::Vector3d& pin(int sphere, int p) const {
+    return pins[static_cast<std::size_t>(sphere) * pins_per_sphere + p];
+  }
+  /// Pin offset from the sphere centre in the world frame, a R u.
+  Eigen::Vector3d pin_offset(int sphere, int p, double a) const {
+    return a * (orientation[sphere] * pin(sphere, p));
+  }
+};
+
+}  // namespace oedo

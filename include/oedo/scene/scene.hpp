@@ -1,0 +1,71 @@
+#pragma once
+// A scene: every input parameter of a run, as plain data in the user's reduced units
+// (lengths in 2a, energies in E_o, pressures in P_o). The registry in parameters.hpp gives each
+// field its TOML key, default, unit, meaning and allowed range; nothing else reads TOML.
+#include <cstdint>
+#include <string>
+
+namespace oedo {
+
+enum class BondMode { none, permanent, breakable };
+enum class BreakRule { all_over_limit, most_stretched };
+enum class LoadingModel { slab, piston, bulk };
+enum class BoxMode { fixed, iso, z };
+enum class PressureProtocol { geometric, linear };
+enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
+
+struct Scene {
+  std::uint64_t seed = 1;
+
+  struct System {
+    int N = 500;                 ///< number of spheres (sediment); lattices fix their own count
+    int pins_per_sphere = 200;   ///< n_t
+    double theta_min = 0.2;      ///< minimum angle between two pins of a sphere [rad]
+  } system;
+
+  struct Box {
+    double Lx = 11.0;  ///< periodic lateral size [2a]
+    double Ly = 11.0;
+    double Lz = 0.0;   ///< bulk only: periodic height [2a]; 0 = from N and initial.phi
+  } box;
+
+  struct Bonds {
+    BondMode mode = BondMode::breakable;
+    double rest_length = 0.5;      ///< l_o [2a]
+    double creation_length = 0.5;  ///< l_a [2a]
+    double fragility = 9.0;        ///< E_d / E_o
+    BreakRule breaking = BreakRule::all_over_limit;
+  } bonds;
+
+  struct Core {
+    double c_core = 10.0;     ///< k_c = c_core E_d / a^2
+    double stiffness = 0.0;   ///< absolute k_c [k]; 0 = use c_core
+    bool hard_limit = true;   ///< overlap may not exceed a/10
+    double barrier_onset = 0.5;  ///< barrier acts for overlap > barrier_onset * a/10
+  } core;
+
+  struct Loading {
+    LoadingModel model = LoadingModel::piston;
+    BoxMode box = BoxMode::z;  ///< bulk only: which box lengths are degrees of freedom
+  } loading;
+
+  struct Pressure {
+    PressureProtocol protocol = PressureProtocol::geometric;
+    double first = 0.01;               ///< P_1 [P_o]
+    double ratio = 1.2589254117941673; ///< 10^0.1
+    double step = 0.1;                 ///< linear protocol increment [P_o]
+    double max = 1.0e4;                ///< P_max [P_o]
+  } pressure;
+
+  struct Initial {
+    InitialKind kind = InitialKind::sediment;
+    int aggregate_size = 16;    ///< N_a
+    double contact_gap = 0.0;   ///< g_c [2a]
+    double phi = 0.3;           ///< kind = random: volume fraction of the random start
+    int column_layers = 8;
+    int column_missing = -1;    ///< index of a removed particle, -1 = none
+    std::string file;           ///< text file for kind = file
+  } initial;
+};
+
+}  // namespace oedo

@@ -1,0 +1,33 @@
+#include "oedo/energy/enthalpy.hpp"
+
+#include <cmath>
+
+#include "oedo/energy/terms.hpp"
+
+namespace oedo {
+
+Eigen::SparseMatrix<double> Evaluation::hessian(int n_dofs) const {
+  Eigen::SparseMatrix<double> h(n_dofs, n_dofs);
+  h.setFromTriplets(triplets.begin(), triplets.end());
+  return h;
+}
+
+Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need) const {
+  Assembly out(dofs.size, need);
+  Evaluation ev;
+  ev.energy.bonds = add_bond_energy(state, dofs, model_, out);
+  const CoreResult core = add_core_energy(state, dofs, model_, out);
+  const CoreResult walls = add_wall_energy(state, dofs, model_, out);
+  ev.energy.core = core.energy;
+  ev.energy.walls = walls.energy;
+  ev.energy.load = add_load_energy(state, dofs, model_, pressure_, out);
+  ev.max_overlap = std::max(core.max_overlap, walls.max_overlap);
+  ev.contacts = core.contacts;
+  ev.wall_contacts = walls.contacts;
+  ev.feasible = std::isfinite(ev.energy.core) && std::isfinite(ev.energy.walls);
+  ev.gradient = std::move(out.gradient);
+  ev.triplets = std::move(out.triplets);
+  return ev;
+}
+
+}  // namespace oedo

@@ -1,0 +1,90 @@
+#include "oedo/model/cell_list.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+namespace oedo {
+
+CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& positions,
+                   double cutoff)
+    : box_(box), positions_(&positions), cutoff_(cutoff) {
+  std::array<int, 3> n{};
+  std::array<double, 3> lo{}, width{};
+  for (int c = 0; c < 3; ++c) {
+    double extent;
+    if (box.periodic(c)) {
+      if (box.length[c] <= 2.0 * cutoff)
+        throw std::logic_error("cell list: periodic box length must exceed twice the cutoff");
+      lo[c] = 0.0;
+      extent = box.length[c];
+    } else {
+      double mn = 0.0, mx = 0.0;
+      if (!positions.empty()) {
+        mn = mx = positions[0][c];
+        for (const auto& x : positions) {
+          mn = std::min(mn, x[c]);
+          mx = std::max(mx, x[c]);
+        }
+      }
+      lo[c] = mn;
+      extent = std::max(mx - mn, cutoff);
+    }
+    // Cap the count so that a very dilute column does not allocate a huge empty grid.
+    n[c] = std::clamp(static_cast<int>(std::floor(extent / cutoff)), 1, 1 << 10);
+    width[c] = extent / n[c];
+  }
+  n_cells_ = n[0] * n[1] * n[2];
+  auto cell_of = [&](const Eigen::Vector3d& x) {
+    Eigen::Vector3d w = box.wrap(x);
+    std::array<int, 3> g{};
+    for (int c = 0; c < 3; ++c)
+      g[c] = std::clamp(static_cast<int>(std::floor((w[c] - lo[c]) / width[c])), 0, n[c] - 1);
+    return (g[2] * n[1] + g[1]) * n[0] + g[0];
+  };
+
+  std::vector<int> cell(positions.size());
+  start_.assign(n_cells_ + 1, 0);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    cell[i] = cell_of(positions[i]);
+    ++start_[cell[i] + 1];
+  }
+  for (int c = 0; c < n_cells_; ++c) start_[c + 1] += start_[c];
+  sorted_.resize(positions.size());
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < positions.size(); ++i) sorted_[fill[cell[i]]++] = static_cast<int>(i);
+
+  neighbours_.resize(n_cells_);
+  for (int gz = 0; gz < n[2]; ++gz)
+    for (int gy = 0; gy < n[1]; ++gy)
+      for (int gx = 0; gx < n[0]; ++gx) {
+        auto& list = neighbours_[(gz * n[1] + gy) * n[0] + gx];
+        const std::array<int, 3> g{gx, gy, gz};
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              std::array<int, 3> h{g[0] + dx, g[1] + dy, g[2] + dz};
+              bool inside = true;
+              for (int c = 0; c < 3; ++c) {
+                if (box.periodic(c))
+                  h[c] = (h[c] % n[c] + n[c]) % n[c];
+                else if (h[c] < 0 || h[c] >= n[c])
+                  inside = false;
+              }
+              if (inside) list.push_back((h[2] * n[1] + h[1]) * n[0] + h[0]);
+            }
+        // Few cells along a periodic axis make offsets alias one cell: keep each once.
+        std::sort(list.begin(), list.end());
+        list.erase(std::unique(list.begin(), list.end()), list.end());
+      }
+}
+
+std::vector<std::pair<int, int>> CellList::sorted_pairs() const {
+  std::vector<std::pair<int, int>> pairs;
+  for_each_pair([&](int i, int j, const Eigen::Vector3d&) { pairs.emplace_back(i, j); });
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+}  // namespace oedo
