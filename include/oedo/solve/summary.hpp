@@ -1,0 +1,40 @@
+#pragma once
+// What a minimization reports: a termination reason nobody can mistake for convergence, the
+// residual forces reached, and (Newton) whether the Hessian certified a local minimum.
+#include <string>
+
+namespace oedo {
+
+enum class Termination {
+  converged,       ///< residual below the requested tolerance
+  max_iterations,  ///< iteration cap reached first
+  stalled,         ///< no further decrease possible at this precision (round-off, line search)
+  failure,         ///< numerical failure (factorization, non-finite values)
+};
+
+const char* to_string(Termination t);
+
+/// Residual forces at a configuration. Forces relative to pi a^2 P (the load on one sphere),
+/// torques as |M| / a on the same scale; wall and box imbalances relative to P A and P V.
+struct Residual {
+  double force_max = 0.0, force_rms = 0.0;    ///< |F_i| over spheres [simulation units]
+  double torque_max = 0.0, torque_rms = 0.0;  ///< |M_i| over rotating spheres
+  double wall_max = 0.0;                      ///< |net force| on a piston wall
+  double box = 0.0;                           ///< |dH/d eps| of the box strain
+  double relative = 0.0;  ///< max of the above, each divided by its load scale
+};
+
+struct MinimizeSummary {
+  Termination termination = Termination::failure;
+  std::string message;
+  int iterations = 0;
+  int evaluations = 0;
+  double enthalpy = 0.0;
+  Residual residual;
+  bool certified = false;   ///< Newton: H (zero modes aside) positive definite at the end
+  int negative_modes = -1;  ///< Newton: negative eigenvalues of the final Hessian, -1 unknown
+  int zero_modes = 0;       ///< zero modes found and handled
+  double seconds = 0.0;     ///< CPU seconds
+};
+
+}  // namespace oedo
