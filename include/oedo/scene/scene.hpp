@@ -12,6 +12,7 @@ enum class BreakRule { all_over_limit, most_stretched };
 enum class LoadingModel { slab, piston, bulk };
 enum class BoxMode { fixed, iso, z };
 enum class PressureProtocol { geometric, linear };
+enum class SolverKind { explicit_stepper, lbfgs, newton };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {
@@ -66,6 +67,19 @@ struct Scene {
     int column_missing = -1;    ///< index of a removed particle, -1 = none
     std::string file;           ///< text file for kind = file
   } initial;
+
+  struct Solver {
+    SolverKind kind = SolverKind::newton;
+    double tolerance = 1e-10;    ///< relative residual force (implicit solvers)
+    int max_iterations = 500;    ///< Newton iterations per minimization
+    int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
+    int max_passes = 500;        ///< minimize + bond pass cycles per pressure
+    double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring
+    double explicit_move_cap = 0.05;       ///< largest translation per step [2a] (a/10)
+    double explicit_stop_displacement = 0.005;  ///< [2a] (a/100)
+    int explicit_stop_steps = 20;
+    int explicit_max_steps = 1000000;
+  } solver;
 };
 
 }  // namespace oedo
