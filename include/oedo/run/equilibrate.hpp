@@ -1,0 +1,37 @@
+#pragma once
+// Quasistatic equilibrium at one pressure (MODEL.md "Equilibrium at one pressure"): minimize at
+// fixed topology, bond pass, slab membership update, repeated until a pass changes nothing.
+// The explicit reference stepper does its own updates after every step instead.
+#include <map>
+#include <string>
+
+#include "oedo/analysis/observables.hpp"
+#include "oedo/model/model.hpp"
+#include "oedo/model/state.hpp"
+#include "oedo/scene/scene.hpp"
+#include "oedo/solve/summary.hpp"
+
+namespace oedo {
+
+/// One row of the run's table: everything MODEL.md asks a run to report at a pressure.
+struct StepReport {
+  int step = 0;
+  double pressure = 0.0;  ///< P/P_o
+  Observables observed;
+  double dissipated = 0.0;  ///< energy of the bonds broken at this pressure [E_o]
+  int created = 0, broken = 0;
+  MinimizeSummary last;     ///< the final minimization (its termination, residual, certificate)
+  int iterations = 0;       ///< summed over passes
+  int passes = 0;
+  bool settled = false;     ///< a pass changed nothing (or the explicit stop rule fired)
+  std::string message;
+  double wall_seconds = 0.0, cpu_seconds = 0.0;
+
+  /// Named numeric columns, as written to /steps/<column>.
+  std::map<std::string, double> columns() const;
+};
+
+/// p in P/P_o. The state is left at the equilibrium (or wherever the solver stopped).
+StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver);
+
+}  // namespace oedo

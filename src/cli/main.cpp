@@ -1,0 +1,31 @@
+// oedo: quasistatic compaction of colloidal aggregates. Input errors print one line and exit 2;
+// any other failure exits 1; nothing half-written is left at an output path.
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "oedo/scene/errors.hpp"
+#include "oedo/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"oedo: quasistatic compaction of colloidal aggregates under uniaxial pressure"};
+  app.set_version_flag("--version", std::string("oedo ") + oedo::kVersion);
+  app.require_subcommand(1);
+  oedo::cli::add_scene_command(app);
+  oedo::cli::add_build_command(app);
+  oedo::cli::add_info_command(app);
+  oedo::cli::add_run_command(app);
+  oedo::cli::add_export_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const oedo::InputError& e) {
+    std::fprintf(stderr, "oedo: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "oedo: failed: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,155 @@
+// `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
+// stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
+// every step. Ctrl-C stops after the current step; `--resume FILE` continues a stopped run and ends
+// with the same results, bit for bit, as a run never stopped.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "oedo/build/initial_state.hpp"
+#include "oedo/energy/terms.hpp"
+#include "oedo/io/output_file.hpp"
+#include "oedo/run/equilibrate.hpp"
+#include "oedo/run/pressure_protocol.hpp"
+#include "oedo/scene/scene_io.hpp"
+#include "scene_input.hpp"
+
+namespace oedo::cli {
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void request_stop(int) { g_stop_requested = true; }
+
+struct RunOptions {
+  SceneInput input;
+  std::string solver;
+  std::string output = "compaction.h5";
+  std::string resume;
+  bool quiet = false;
+};
+
+/// The first non-finite number of a configuration or a report row, described, or "".
+std::string find_non_finite(const State& s, const std::map<std::string, double>& row) {
+  for (int i = 0; i < s.size(); ++i) {
+    if (!s.position[i].allFinite()) return fmt::format("position of sphere {}", i);
+    if (!s.orientation[i].coeffs().allFinite()) return fmt::format("orientation of sphere {}", i);
+  }
+  if (!std::isfinite(s.walls.bottom) || !std::isfinite(s.walls.top)) return "wall heights";
+  if (!s.box.length.allFinite()) return "box lengths";
+  for (const auto& [name, value] : row)
+    if (!std::isfinite(value)) return "step column " + name;
+  return "";
+}
+
+void print_header() {
+  std::printf("%5s %11s %9s %9s %13s %7s %6s %6s %7s %10s %10s %5s %4s %5s %9s\n", "step", "P/P_o", "phi", "H[2a]",
+              "H/E_o", "bonds", "+new", "-brk", "z_c", "overlap", "resid_rel", "iter", "pass", "cert", "cpu[s]");
+}
+
+void print_row(const StepReport& r) {
+  const Observables& o = r.observed;
+  std::printf("%5d %11.5g %9.5f %9.4f %13.6g %7d %6d %6d %7.3f %10.3e %10.3e %5d %4d %5s %9.3f%s\n", r.step,
+              r.pressure, o.phi, o.height, o.energy.total(), o.bonds, r.created, r.broken, o.contacts_per_particle(),
+              o.max_overlap, r.last.residual.relative, r.iterations, r.passes,
+              r.last.negative_modes < 0 ? "-" : (r.last.certified ? "yes" : "NO"), r.cpu_seconds,
+              r.settled ? "" : ("  ! " + r.message).c_str());
+  std::fflush(stdout);
+}
+
+void run(const RunOptions& opt) {
+  Scene scene;
+  State state;
+  std::optional<OutputFile> file;
+  int first_step = 0;
+  std::string path = opt.output;
+  if (!opt.resume.empty()) {
+    if (!opt.input.file.empty() || !opt.input.overrides.empty() || !opt.solver.empty())
+      throw InputError("--resume " + opt.resume +
+                       ": the scene comes from the file; SCENE, --set and --solver cannot be given with it");
+    path = opt.resume;
+    scene = parse_scene(read_header(path).scene_toml, path + ":/scene");
+    validate_scene(scene);
+    file = OutputFile::open_existing(path);
+    first_step = file->step_count();
+    state = read_snapshot(path, -1);
+  } else {
+    std::vector<std::string> overrides = opt.input.overrides;
+    if (!opt.solver.empty()) overrides.push_back("solver.kind=" + opt.solver);
+    scene = load_scene(opt.input.file.empty() ? std::nullopt : std::optional<std::filesystem::path>(opt.input.file),
+                       overrides);
+    const Model model = Model::from_scene(scene);
+    state = build_initial_state(scene, model);
+    if (model.loading == LoadingModel::slab) state.slab = slab_membership(state, model.a);
+    file = OutputFile::create(path, make_header(scene), state);
+    file->write_snapshot(0, state, {{"pressure", 0.0}, {"step", -1.0}});
+    file->checkpoint();
+  }
+  const Model model = Model::from_scene(scene);
+  const std::vector<double> pressures = pressure_steps(scene.pressure);
+  const bool terminal = isatty(STDERR_FILENO) && !opt.quiet;
+
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  if (!opt.quiet) {
+    std::printf("# oedo run: N = %d, %zu pressure steps from %g to %g P_o, %s solver, writing %s%s\n", state.size(),
+                pressures.size(), pressures.front(), pressures.back(),
+                scene.solver.kind == SolverKind::newton   ? "newton"
+                : scene.solver.kind == SolverKind::lbfgs ? "lbfgs"
+                                                         : "explicit",
+                path.c_str(), first_step > 0 ? fmt::format(" (resumed at step {})", first_step).c_str() : "");
+    print_header();
+  }
+  const auto start = std::chrono::steady_clock::now();
+  double cpu_total = 0.0;
+  for (int k = first_step; k < static_cast<int>(pressures.size()); ++k) {
+    if (terminal)
+      std::fprintf(stderr, "\r[step %d/%zu] P/P_o = %.4g ...", k + 1, pressures.size(), pressures[k]);
+    StepReport report = equilibrate(state, model, pressures[k], scene.solver);
+    report.step = k;
+    cpu_total += report.cpu_seconds;
+    const auto row = report.columns();
+    if (terminal) std::fprintf(stderr, "\r\033[K");
+    const std::string bad = find_non_finite(state, row);
+    if (!bad.empty()) {
+      file->commit();
+      throw std::runtime_error(fmt::format("non-finite value in the {} at step {} (P/P_o = {:g}); the {} steps before "
+                                           "it are in {}",
+                                           bad, k, pressures[k], k, path));
+    }
+    file->append_step(row);
+    file->write_snapshot(k + 1, state, {{"pressure", pressures[k]}, {"step", double(k)}, {"phi", report.observed.phi}});
+    file->checkpoint();
+    if (!opt.quiet) print_row(report);
+    if (g_stop_requested) {
+      file->commit();
+      std::printf("# stopped after step %d of %zu; continue with: oedo run --resume %s\n", k + 1, pressures.size(),
+                  path.c_str());
+      return;
+    }
+  }
+  file->commit();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!opt.quiet) std::printf("# done: %.2f s wall, %.2f s CPU in the solver steps; wrote %s\n", wall, cpu_total, path.c_str());
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "compact a scene: equilibrium at every pressure of its protocol");
+  auto opt = std::make_shared<RunOptions>();
+  opt->input.add_to(*cmd);
+  cmd->add_option("--solver", opt->solver, "explicit | lbfgs | newton (same as --set solver.kind=...)")
+      ->check(CLI::IsMember({"explicit", "lbfgs", "newton"}));
+  cmd->add_option("-o,--output", opt->output, "output file (HDF5)")->capture_default_str();
+  cmd->add_option("--resume", opt->resume, "continue a stopped run in this file");
+  cmd->add_flag("-q,--quiet", opt->quiet, "no table on stdout");
+  cmd->callback([opt] { run(*opt); });
+}
+
+}  // namespace oedo::cli

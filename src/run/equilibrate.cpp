@@ -1,0 +1,135 @@
+#include "oedo/run/equilibrate.hpp"
+
+#include <chrono>
+#include <ctime>
+
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/energy/terms.hpp"
+#include "oedo/model/bond_pass.hpp"
+#include "oedo/solve/explicit_stepper.hpp"
+#include "oedo/solve/lbfgs.hpp"
+#include "oedo/solve/newton.hpp"
+#include "oedo/solve/residual.hpp"
+
+namespace oedo {
+namespace {
+
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+MinimizeSummary minimize(State& state, const Model& model, double pressure, const Scene::Solver& solver) {
+  const DofMap dofs = DofMap::build(state, model);
+  const Enthalpy enthalpy(model, pressure);
+  if (solver.kind == SolverKind::lbfgs) {
+    LbfgsOptions o;
+    o.tolerance = solver.tolerance;
+    o.max_evaluations = solver.max_evaluations;
+    return minimize_lbfgs(state, dofs, enthalpy, o);
+  }
+  NewtonOptions o;
+  o.tolerance = solver.tolerance;
+  o.max_iterations = solver.max_iterations;
+  return minimize_newton(state, dofs, enthalpy, o);
+}
+
+}  // namespace
+
+StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = cpu_now();
+  const double pressure = p * model.P_o;
+  StepReport r;
+  r.pressure = p;
+  if (model.loading == LoadingModel::slab) state.slab = slab_membership(state, model.a);
+
+  if (solver.kind == SolverKind::explicit_stepper) {
+    ExplicitOptions o;
+    if (solver.explicit_alpha_max > 0) o.alpha_max = solver.explicit_alpha_max;
+    o.move_cap = solver.explicit_move_cap;
+    o.stop_displacement = solver.explicit_stop_displacement;
+    o.stop_steps = solver.explicit_stop_steps;
+    o.max_steps = solver.explicit_max_steps;
+    const ExplicitResult e = relax_explicit(state, model, pressure, o);
+    r.last = e.summary;
+    r.iterations = e.summary.iterations;
+    r.passes = 1;
+    r.created = e.bonds.created;
+    r.broken = e.bonds.broken;
+    r.dissipated = e.bonds.dissipated / model.E_o;
+    r.settled = e.summary.termination == Termination::converged;
+    r.message = e.summary.message;
+  } else {
+    for (r.passes = 1; r.passes <= solver.max_passes; ++r.passes) {
+      r.last = minimize(state, model, pressure, solver);
+      r.iterations += r.last.iterations;
+      if (r.last.termination == Termination::failure) {
+        r.message = "minimization failed: " + r.last.message;
+        break;
+      }
+      const BondPassReport pass = bond_pass(state, model);
+      r.created += pass.created;
+      r.broken += pass.broken;
+      r.dissipated += pass.dissipated / model.E_o;
+      bool slab_changed = false;
+      if (model.loading == LoadingModel::slab) {
+        SlabMembership now = slab_membership(state, model.a);
+        slab_changed = now != state.slab;
+        state.slab = std::move(now);
+      }
+      if (!pass.changed() && !slab_changed) {
+        r.settled = r.last.termination == Termination::converged;
+        r.message = r.last.message;
+        break;
+      }
+    }
+    if (r.passes > solver.max_passes) {
+      r.passes = solver.max_passes;
+      r.message = "bond passes did not settle within solver.max_passes = " + std::to_string(solver.max_passes) +
+                  " (the topology may cycle)";
+    }
+  }
+  r.observed = observe(state, model, p);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  r.cpu_seconds = cpu_now() - cpu0;
+  return r;
+}
+
+std::map<std::string, double> StepReport::columns() const {
+  const Observables& o = observed;
+  const Residual& res = last.residual;
+  return {
+      {"step", double(step)},
+      {"pressure", pressure},
+      {"phi", o.phi},
+      {"height", o.height},
+      {"enthalpy", o.energy.total()},
+      {"energy_bonds", o.energy.bonds},
+      {"energy_core", o.energy.core},
+      {"energy_walls", o.energy.walls},
+      {"energy_load", o.energy.load},
+      {"dissipated", dissipated},
+      {"bonds", double(o.bonds)},
+      {"bonds_created", double(created)},
+      {"bonds_broken", double(broken)},
+      {"contacts", double(o.contacts)},
+      {"contacts_per_particle", o.contacts_per_particle()},
+      {"bonded_neighbours_per_particle", o.bonded_neighbours_per_particle()},
+      {"rattlers", double(o.rattlers)},
+      {"max_overlap", o.max_overlap},
+      {"force_max", res.force_max},
+      {"force_rms", res.force_rms},
+      {"torque_max", res.torque_max},
+      {"torque_rms", res.torque_rms},
+      {"residual_relative", res.relative},
+      {"iterations", double(iterations)},
+      {"passes", double(passes)},
+      {"settled", settled ? 1.0 : 0.0},
+      {"termination", double(static_cast<int>(last.termination))},
+      {"certified", last.certified ? 1.0 : 0.0},
+      {"negative_modes", double(last.negative_modes)},
+      {"zero_modes", double(last.zero_modes)},
+      {"wall_seconds", wall_seconds},
+      {"cpu_seconds", cpu_seconds},
+  };
+}
+
+}  // namespace oedo
