@@ -31,6 +31,7 @@ struct RunOptions {
   std::string solver;
   std::string output = "compaction.h5";
   std::string resume;
+  int stop_after = 0;
   bool quiet = false;
 };
 
@@ -126,7 +127,7 @@ void run(const RunOptions& opt) {
     file->write_snapshot(k + 1, state, {{"pressure", pressures[k]}, {"step", double(k)}, {"phi", report.observed.phi}});
     file->checkpoint();
     if (!opt.quiet) print_row(report);
-    if (g_stop_requested) {
+    if (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after)) {
       file->commit();
       std::printf("# stopped after step %d of %zu; continue with: oedo run --resume %s\n", k + 1, pressures.size(),
                   path.c_str());
@@ -148,6 +149,8 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"explicit", "lbfgs", "newton"}));
   cmd->add_option("-o,--output", opt->output, "output file (HDF5)")->capture_default_str();
   cmd->add_option("--resume", opt->resume, "continue a stopped run in this file");
+  cmd->add_option("--stop-after", opt->stop_after, "stop cleanly after this many pressure steps, as Ctrl-C does")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("-q,--quiet", opt->quiet, "no table on stdout");
   cmd->callback([opt] { run(*opt); });
 }
