@@ -14,14 +14,13 @@ DofMap DofMap::build(const State& state, const Model& model) {
   m.rotation.assign(n, -1);
   int next = 0;
   for (int i = 0; i < n; ++i, next += 3) m.translation[i] = next;
-  if (model.bond_mode != BondMode::none) {
-    const std::vector<int> count = state.bonds.count_per_sphere(n);
-    for (int i = 0; i < n; ++i)
-      if (count[i] > 0) {
-        m.rotation[i] = next;
-        next += 3;
-      }
-  }
+  // A bond is what exerts torque, whatever the mode: every bonded sphere rotates.
+  const std::vector<int> count = state.bonds.count_per_sphere(n);
+  for (int i = 0; i < n; ++i)
+    if (count[i] > 0) {
+      m.rotation[i] = next;
+      next += 3;
+    }
   if (model.loading == LoadingModel::piston) {
     m.wall_bottom = next++;
     m.wall_top = next++;

@@ -1,0 +1,104 @@
+#pragma once
+// L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through NLopt
+// (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state; any
+// other stop is reported as max_iterations, stalled (naming NLopt's code) or failure. The state
+// handed back is always feasible (no overlap past the hard limit).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "oedo/energy/dof_map.hpp"
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/model/state.hpp"
+#include "oedo/solve/residual.hpp"
+#include "oedo/solve/summary.hpp"
+
+namespace oedo {
+
+struct LbfgsOptions {
+  /// Stop as soon as an evaluated, feasible configuration has Residual::relative <= tolerance.
+  double tolerance = 1e-10;
+  /// Enthalpy evaluations, summed over all NLopt runs (each run also evaluates its start once, and
+  /// the returned state is evaluated once more for the report).
+  int max_evaluations = 200000;
+  /// Correction pairs kept by L-BFGS (nlopt_set_vector_storage; NLopt's own default grows as
+  /// 1.3e6 / n and would allocate and use tens of thousands of pairs on small systems).
+  int memory = 10;
+  /// NLopt runs after the first, each from the lowest-enthalpy state so far with a fresh memory,
+  /// when NLopt stops on its own criteria (line-search failure, its fixed absolute gradient test)
+  /// while the residual is still above tolerance. Exhausting them ends the solve as stalled.
+  int max_restarts = 30;
+  /// Consecutive NLopt runs that do not lower the enthalpy at all after which the solve is
+  /// reported stalled. Each such run is retried with first trial steps 100 times shorter.
+  int stall_runs = 3;
+  /// Near the round-off floor of the enthalpy (|dH| below ~1e-9 of its terms), the energy
+  /// difference from the lowest point so far is taken from the trapezoidal rule on gradients,
+  /// accurate to O(step^3): without it NLopt's line search cannot see decreases below ~1e-16 |H|
+  /// and stalls well above a 1e-10 relative residual. Larger differences use the energy itself.
+  bool gradient_differences = true;
+
+  /// False (with the field, its value and the bound in *message) if an option is out of range.
+  bool is_valid(std::string* message) const;
+};
+
+/// What happened inside, for logs and tests.
+struct LbfgsStatistics {
+  std::vector<std::string> nlopt_codes;  ///< NLopt's return code of each run, in order
+  int infeasible_trials = 0;  ///< line-search trials refused (past the hard limit, box out of domain)
+  int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
+};
+
+/// Minimizes `enthalpy` over the dofs of `dofs` (built for `state`), starting from `state`, which
+/// must be feasible (else Termination::failure, state untouched). On return `state` holds the
+/// final configuration, which is feasible. `seconds` is process CPU time. `iterations` counts
+/// evaluations that lowered the objective (NLopt's C API does not report its iteration count), an
+/// upper bound on accepted L-BFGS steps; `evaluations` counts enthalpy evaluations.
+MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
+                               const LbfgsOptions& options, LbfgsStatistics* statistics = nullptr);
+
+/// The stiffest interaction a sphere feels: the core law's curvature at the largest overlap (the
+/// hard-limit barrier makes it grow without bound), or all springs of the most bonded sphere.
+double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& model, double max_overlap);
+
+/// The objective NLopt sees, exposed so that tests can check its chain rule. Variables u are a
+/// scaled tangent displacement from a reference state, x = S u (translations, rotation vectors,
+/// wall heights, box strain, as in apply_step), and f(u) = c (H(ref + S u) - H(ref)).
+/// S and c are chosen so that NLopt's fixed test max|df/du| <= 1e-8 sits 1e-7 / tolerance times
+/// below the relative residual (it can only fire past our tolerance), and a unit steepest-descent
+/// step moves a sphere by F / K (K the stiffest spring or core: a sane first line-search trial).
+class LbfgsObjective {
+ public:
+  /// stiffness: K above, e.g. lbfgs_stiffness(reference, ...).
+  LbfgsObjective(const State& reference, const DofMap& dofs, const Enthalpy& enthalpy, double tolerance,
+                 double stiffness);
+
+  struct Point {
+    bool feasible = false;
+    double energy = 0.0;             ///< H at the point (simulation units), +inf if infeasible
+    double energy_terms = 0.0;       ///< sum of |term|: the scale of H's round-off
+    Eigen::VectorXd gradient;        ///< df/du (empty if infeasible)
+    Eigen::VectorXd local_gradient;  ///< dH over the tangent dofs at the point (empty if infeasible)
+    Residual residual;
+  };
+
+  /// H and its derivatives at ref + S u. Outside the domain (past the hard limit, a periodic box
+  /// too small for the neighbour search, or a box strain beyond +-1 from the reference, which a
+  /// run's extrapolating line search would otherwise push to absurd boxes) the point is infeasible.
+  Point evaluate(const Eigen::VectorXd& u);
+  /// c (H(ref + S u) - h0): the objective for a given energy.
+  double value(double energy, double h0) const { return scale_energy_ * (energy - h0); }
+  State state_at(const Eigen::VectorXd& u) const;
+  int size() const { return dofs_.size; }
+  const Eigen::VectorXd& variable_scale() const { return scale_; }
+  double energy_scale() const { return scale_energy_; }
+
+ private:
+  const State& reference_;
+  const DofMap& dofs_;
+  const Enthalpy& enthalpy_;
+  State work_;             ///< reference + S u of the last evaluation (pins and bonds shared in value)
+  Eigen::VectorXd scale_;  ///< S, diagonal
+  double scale_energy_;    ///< c
+};
+
+}  // namespace oedo

@@ -1,0 +1,356 @@
+// L-BFGS through NLopt's C API (Luksan's PLIS as shipped in Debian's NLopt 2.7). NLopt only ever
+// sees scaled displacements from a reference state; between runs the reference moves to the best
+// point (rebase), so rotation vectors stay small and each run starts with a fresh memory. The
+// stop that counts is ours (relative residual, via nlopt_force_stop); NLopt's own stops restart.
+#include "oedo/solve/lbfgs.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "oedo/energy/core_law.hpp"
+#include "oedo/energy/rotation.hpp"
+
+namespace oedo {
+
+bool LbfgsOptions::is_valid(std::string* message) const {
+  auto fail = [&](const std::string& what) {
+    if (message) *message = what;
+    return false;
+  };
+  std::ostringstream out;
+  if (!(tolerance > 0.0 && tolerance < 1.0))
+    return fail((out << "lbfgs.tolerance = " << tolerance << " must lie in (0, 1)", out.str()));
+  if (max_evaluations < 1)
+    return fail((out << "lbfgs.max_evaluations = " << max_evaluations << " must be >= 1", out.str()));
+  if (memory < 1 || memory > 1000)
+    return fail((out << "lbfgs.memory = " << memory << " must lie in [1, 1000]", out.str()));
+  if (max_restarts < 0)
+    return fail((out << "lbfgs.max_restarts = " << max_restarts << " must be >= 0", out.str()));
+  if (stall_runs < 1) return fail((out << "lbfgs.stall_runs = " << stall_runs << " must be >= 1", out.str()));
+  return true;
+}
+
+namespace {
+
+// Above PLIS's internal ceiling maxf = 1e20, where its line search switches to bisection: an
+// infeasible trial makes it halve the step instead of extrapolating from a meaningless value.
+constexpr double kInfeasibleValue = 1e30;
+
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+// The core's cell list needs every periodic length above twice the contact distance; a trial box
+// compressed below that is outside the domain, like an overlap past the hard limit.
+bool box_in_domain(const State& s, const Model& m) {
+  for (int c = 0; c < 3; ++c)
+    if (s.box.periodic(c) && !(s.box.length[c] > 4.0 * m.a)) return false;
+  return true;
+}
+
+std::string nlopt_code(nlopt_result r) {
+  const char* name = nlopt_result_to_string(r);
+  std::string s = name ? name : "unknown";
+  return s.rfind("NLOPT_", 0) == 0 ? s : "NLOPT_" + s;
+}
+
+std::string sci(double v) {
+  std::ostringstream o;
+  o.precision(3);
+  o << std::scientific << v;
+  return o.str();
+}
+
+}  // namespace
+
+double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& model, double max_overlap) {
+  int most_bonds = 0;
+  if (dofs.rotating_spheres() > 0)
+    for (int c : state.bonds.count_per_sphere(state.size())) most_bonds = std::max(most_bonds, c);
+  return std::max({model.k_c, core_law(max_overlap, model).d2, model.k * most_bonds, model.k});
+}
+
+LbfgsObjective::LbfgsObjective(const State& reference, const DofMap& dofs, const Enthalpy& enthalpy,
+                               double tolerance, double stiffness)
+    : reference_(reference), dofs_(dofs), enthalpy_(enthalpy), work_(reference) {
+  const Model& m = enthalpy.model();
+  const ResidualScales rs = residual_scales(reference, m, enthalpy.pressure());
+  const double f0 = rs.sphere;
+  // df/du_k = c S_k g_k = kappa g_k / scale_k (at least): NLopt's max|df/du| <= 1e-8 then means
+  // a relative residual below sqrt(3) 1e-8 / kappa = tolerance / 58.
+  const double kappa = std::max(1.0, 1e-7 / tolerance);
+  const double sigma = f0 / (kappa * stiffness);
+  scale_energy_ = kappa / (f0 * sigma);
+  scale_ = Eigen::VectorXd::Constant(dofs.size, sigma);
+  for (int r : dofs.rotation)
+    if (r >= 0) scale_.segment<3>(r).setConstant(sigma / rs.lever);
+  const double wall = sigma * std::max(1.0, f0 / rs.wall);
+  if (dofs.wall_bottom >= 0) scale_[dofs.wall_bottom] = wall;
+  if (dofs.wall_top >= 0) scale_[dofs.wall_top] = wall;
+  if (dofs.box_strain >= 0) {
+    // A strain moves the far face by L eps: in length units it is a displacement like the others.
+    const int first = dofs.box_mode == BoxMode::iso ? 0 : 2;
+    const double length = reference.box.length.segment(first, 3 - first).maxCoeff();
+    scale_[dofs.box_strain] = sigma * std::max(1.0 / length, f0 / rs.box);
+  }
+}
+
+State LbfgsObjective::state_at(const Eigen::VectorXd& u) const {
+  State s = reference_;
+  apply_step(s, dofs_, scale_.cwiseProduct(u));
+  return s;
+}
+
+LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
+  Point p;
+  p.energy = std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd step = scale_.cwiseProduct(u);
+  // Only the kinematics change between evaluations: copying them (not the pins, not the bonds)
+  // keeps an evaluation O(N).
+  work_.position = reference_.position;
+  work_.orientation = reference_.orientation;
+  work_.walls = reference_.walls;
+  work_.box = reference_.box;
+  const Model& m = enthalpy_.model();
+  if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
+  apply_step(work_, dofs_, step);
+  if (!box_in_domain(work_, m)) return p;
+  const Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
+  if (!ev.feasible || !std::isfinite(ev.energy.total())) return p;
+  p.feasible = true;
+  p.energy = ev.energy.total();
+  p.energy_terms = std::abs(ev.energy.bonds) + std::abs(ev.energy.core) + std::abs(ev.energy.walls) +
+                   std::abs(ev.energy.load);
+  p.local_gradient = ev.gradient;
+  p.residual = measure_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
+
+  // Back to u: x = D(eps) (x0 + y) gives dH/dy = D dH/dx; exp(theta + d) = exp(J_l d) exp(theta)
+  // gives dH/dtheta = J_l^T (local torque gradient); walls and strain add, so they chain as 1.
+  Eigen::VectorXd g = ev.gradient;
+  if (dofs_.box_strain >= 0) {
+    const double stretch = std::exp(step[dofs_.box_strain]);
+    const int first = dofs_.box_mode == BoxMode::iso ? 0 : 2;
+    for (int t : dofs_.translation)
+      for (int c = first; c < 3; ++c) g[t + c] *= stretch;
+  }
+  for (int r : dofs_.rotation)
+    if (r >= 0) g.segment<3>(r) = left_jacobian(step.segment<3>(r)).transpose() * ev.gradient.segment<3>(r);
+  p.gradient = scale_energy_ * scale_.cwiseProduct(g);
+  return p;
+}
+
+namespace {
+
+// What one NLopt run's callback knows. The "base" is the lowest point reported so far (where
+// PLIS's line search starts from, to within its own acceptance rules); values are reported
+// relative to the energy at the run's start.
+struct Run {
+  LbfgsObjective* objective = nullptr;
+  const LbfgsOptions* options = nullptr;
+  nlopt_opt opt = nullptr;
+  int evaluations = 0;
+  int lowered = 0;
+  int infeasible = 0;
+  int gradient_differences = 0;
+
+  bool have_base = false;
+  Eigen::VectorXd base_u, base_gradient;
+  double base_value = 0.0, base_energy = 0.0, base_terms = 0.0;
+  Residual base_residual;
+
+  bool converged = false;
+  Eigen::VectorXd converged_u;
+  bool nonfinite = false;
+  std::string error;
+};
+
+double callback(unsigned n, const double* x, double* grad, void* data) {
+  Run& run = *static_cast<Run*>(data);
+  auto refuse = [&] {
+    if (grad) std::fill(grad, grad + n, 0.0);
+    return kInfeasibleValue;
+  };
+  // After our stop request PLIS still finishes its line search: answer without evaluating.
+  if (run.converged || run.nonfinite || !run.error.empty()) return refuse();
+  const Eigen::Map<const Eigen::VectorXd> u(x, n);
+  LbfgsObjective::Point p;
+  try {
+    p = run.objective->evaluate(u);
+  } catch (const std::exception& e) {
+    // Exceptions must not cross NLopt's C frames.
+    run.error = e.what();
+    nlopt_force_stop(run.opt);
+    return refuse();
+  }
+  ++run.evaluations;
+  if (!p.feasible) {
+    ++run.infeasible;
+    return refuse();
+  }
+  if (!p.gradient.allFinite()) {
+    run.nonfinite = true;
+    nlopt_force_stop(run.opt);
+    return refuse();
+  }
+
+  double value = 0.0;
+  if (run.have_base) {
+    const double raw = run.objective->value(p.energy, run.base_energy);
+    value = run.base_value + raw;
+    const double floor = run.objective->energy_scale() * 1e-9 * std::max(p.energy_terms, run.base_terms);
+    if (run.options->gradient_differences && std::abs(raw) <= floor) {
+      value = run.base_value + 0.5 * (run.base_gradient + p.gradient).dot(u - run.base_u);
+      ++run.gradient_differences;
+    }
+  }
+  if (!run.have_base || value < run.base_value) {
+    run.have_base = true;
+    run.base_u = u;
+    run.base_gradient = p.gradient;
+    run.base_value = value;
+    run.base_energy = p.energy;
+    run.base_terms = p.energy_terms;
+    run.base_residual = p.residual;
+    ++run.lowered;
+  }
+  if (p.residual.relative <= run.options->tolerance) {
+    run.converged = true;
+    run.converged_u = u;
+    nlopt_force_stop(run.opt);
+  }
+  if (grad) std::copy(p.gradient.data(), p.gradient.data() + n, grad);
+  return value;
+}
+
+struct OptDeleter {
+  void operator()(nlopt_opt o) const { nlopt_destroy(o); }
+};
+
+}  // namespace
+
+MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
+                               const LbfgsOptions& options, LbfgsStatistics* statistics) {
+  LbfgsStatistics ignored;
+  LbfgsStatistics& stats = statistics ? *statistics : ignored;
+  stats = {};
+  const double t0 = cpu_seconds();
+  MinimizeSummary summary;
+  auto finish = [&](Termination t, const std::string& message) {
+    summary.termination = t;
+    summary.message = message;
+    summary.seconds = cpu_seconds() - t0;
+    return summary;
+  };
+  std::string invalid;
+  if (!options.is_valid(&invalid)) return finish(Termination::failure, "invalid options: " + invalid);
+  if (dofs.size != DofMap::build(state, enthalpy.model()).size)
+    return finish(Termination::failure, "the DofMap was not built for this state");
+
+  State reference = state;
+  int runs = 0, idle_runs = 0;
+  // Grows 100-fold after each run that could not lower the enthalpy: PLIS's line search halves a
+  // refused trial at most ten times, so its first trial must not be far too long.
+  double stiffening = 1.0;
+  std::string last_code = "none";
+  bool converged = false;
+
+  while (true) {
+    const int budget = options.max_evaluations - summary.evaluations;
+    if (dofs.size == 0 || budget <= 1) break;
+    if (!box_in_domain(reference, enthalpy.model()))
+      return finish(Termination::failure, "the start state is infeasible: a periodic box length is not above 4a");
+    const Evaluation start = enthalpy.evaluate(reference, dofs, Need::value);
+    ++summary.evaluations;
+    if (!start.feasible)
+      return finish(Termination::failure, "the start state is infeasible: overlap " + sci(start.max_overlap) +
+                                              " at or past the hard limit " + sci(enthalpy.model().delta_max));
+    const double stiffness = stiffening * lbfgs_stiffness(reference, dofs, enthalpy.model(), start.max_overlap);
+    LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness);
+
+    std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(dofs.size)));
+    if (!opt) return finish(Termination::failure, "nlopt_create failed");
+    Run run;
+    run.objective = &objective;
+    run.options = &options;
+    run.opt = opt.get();
+    nlopt_set_min_objective(opt.get(), callback, &run);
+    nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
+    nlopt_set_maxeval(opt.get(), budget - 1);
+    // No NLopt tolerance: its only remaining own stops are line-search failure and its absolute
+    // gradient test, which the scaling puts below our tolerance.
+    nlopt_set_ftol_rel(opt.get(), 0.0);
+    nlopt_set_ftol_abs(opt.get(), 0.0);
+    nlopt_set_xtol_rel(opt.get(), 0.0);
+
+    std::vector<double> x(static_cast<std::size_t>(dofs.size), 0.0);
+    double minf = 0.0;
+    const nlopt_result code = nlopt_optimize(opt.get(), x.data(), &minf);
+    ++runs;
+    summary.evaluations += run.evaluations;
+    summary.iterations += std::max(0, run.lowered - 1);
+    last_code = run.converged ? "the residual test (nlopt_force_stop)" : nlopt_code(code);
+    stats.nlopt_codes.push_back(nlopt_code(code));
+    stats.infeasible_trials += run.infeasible;
+    stats.gradient_differences += run.gradient_differences;
+
+    if (!run.error.empty()) {
+      if (run.have_base) state = objective.state_at(run.base_u);
+      return finish(Termination::failure, "enthalpy evaluation threw: " + run.error);
+    }
+    if (!run.have_base)
+      return finish(Termination::failure, "NLopt returned " + nlopt_code(code) + " without a feasible evaluation");
+    if (run.nonfinite) {
+      state = objective.state_at(run.base_u);
+      return finish(Termination::failure, "non-finite gradient at a feasible point");
+    }
+    if (run.converged) {
+      reference = objective.state_at(run.converged_u);
+      converged = true;
+      break;
+    }
+    const bool progressed = run.lowered > 1;
+    reference = objective.state_at(run.base_u);
+    if (code == NLOPT_INVALID_ARGS || code == NLOPT_OUT_OF_MEMORY) {
+      state = reference;
+      return finish(Termination::failure, "NLopt returned " + nlopt_code(code));
+    }
+    idle_runs = progressed ? 0 : idle_runs + 1;
+    stiffening = progressed ? 1.0 : 100.0 * stiffening;
+    if (summary.evaluations >= options.max_evaluations) break;
+    if (idle_runs >= options.stall_runs || runs > options.max_restarts) break;
+  }
+
+  state = reference;
+  const Evaluation final_eval = enthalpy.evaluate(state, dofs, Need::gradient);
+  ++summary.evaluations;
+  summary.enthalpy = final_eval.energy.total();
+  summary.residual = measure_residual(final_eval.gradient, dofs,
+                                      residual_scales(state, enthalpy.model(), enthalpy.pressure()));
+  const std::string residual = "relative residual " + sci(summary.residual.relative);
+  const std::string tol = sci(options.tolerance);
+  const std::string where = " after " + std::to_string(runs) + " NLopt run(s), " +
+                            std::to_string(summary.evaluations) + " evaluations";
+  if (summary.residual.relative <= options.tolerance)
+    return finish(Termination::converged, residual + " <= " + tol + where + "; stopped by " + last_code);
+  if (converged)  // cannot happen unless evaluate() is not a function of the state alone
+    return finish(Termination::failure, residual + " > " + tol + " at the returned state, although the same "
+                                            "state passed the residual test inside the run");
+  if (summary.evaluations >= options.max_evaluations)
+    return finish(Termination::max_iterations, residual + " > " + tol + ": evaluation budget " +
+                                                   std::to_string(options.max_evaluations) +
+                                                   " exhausted" + where + "; last NLopt code " + last_code);
+  if (idle_runs >= options.stall_runs)
+    return finish(Termination::stalled, residual + " > " + tol + ": " + std::to_string(idle_runs) +
+                                            " NLopt run(s) in a row did not lower the enthalpy" + where +
+                                            "; NLopt stopped with " + last_code);
+  return finish(Termination::stalled, residual + " > " + tol + ": restarts exhausted (" +
+                                          std::to_string(options.max_restarts) + ")" + where +
+                                          "; NLopt stopped with " + last_code);
+}
+
+}  // namespace oedo

@@ -1,0 +1,188 @@
+// L-BFGS (NLopt) on small random configurations of every loading model: it must reach the
+// relative residual it is asked for and say converged, never claim a convergence it did not reach
+// (budget, stall), and never hand back a state past the core's hard limit.
+#include <gtest/gtest.h>
+
+#include <numeric>
+
+#include "oedo/solve/lbfgs.hpp"
+#include "support/random_cluster.hpp"
+
+namespace oedo {
+namespace {
+
+Model model_for(LoadingModel loading, BoxMode box = BoxMode::fixed) {
+  Scene scene;
+  scene.loading.model = loading;
+  scene.loading.box = box;
+  return Model::from_scene(scene);
+}
+
+// Measured afresh from the returned state, independently of what the solver reports.
+Residual residual_of(const State& s, const Model& m, double pressure) {
+  const DofMap dofs = DofMap::build(s, m);
+  const Evaluation ev = Enthalpy(m, pressure).evaluate(s, dofs, Need::gradient);
+  EXPECT_TRUE(ev.feasible);
+  return measure_residual(ev.gradient, dofs, residual_scales(s, m, pressure));
+}
+
+void expect_feasible(const State& s, const Model& m) {
+  const Evaluation ev = Enthalpy(m, 0.0).evaluate(s, DofMap::build(s, m), Need::value);
+  EXPECT_TRUE(ev.feasible);
+  EXPECT_LT(ev.max_overlap, m.delta_max);
+}
+
+// Under the slab load an unbonded sphere can be pushed away for ever (no minimum exists); with
+// every sphere in one bonded network the load, whose net force is zero, is bounded by the springs.
+bool bonded_network(const State& s) {
+  std::vector<int> root(s.size());
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  for (const Bond& b : s.bonds.bonds()) root[find(b.i)] = find(b.j);
+  for (int i = 1; i < s.size(); ++i)
+    if (find(i) != find(0)) return false;
+  return true;
+}
+
+void expect_converges(State s, const Model& m, double pressure, const std::string& what) {
+  const DofMap dofs = DofMap::build(s, m);
+  LbfgsOptions options;
+  LbfgsStatistics stats;
+  const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, pressure), options, &stats);
+  EXPECT_EQ(r.termination, Termination::converged) << what << ": " << r.message;
+  EXPECT_LE(r.residual.relative, options.tolerance) << what;
+  EXPECT_LE(residual_of(s, m, pressure).relative, options.tolerance) << what;
+  EXPECT_GT(r.evaluations, 1) << what;
+  EXPECT_LE(r.evaluations, options.max_evaluations + 1) << what;
+  EXPECT_FALSE(stats.nlopt_codes.empty()) << what;
+  expect_feasible(s, m);
+}
+
+TEST(LbfgsConverges, PistonRandomClusters) {
+  const Model m = model_for(LoadingModel::piston);
+  for (double p : {0.1, 3.0})
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u})
+      expect_converges(testing::random_cluster(seed, m), m, p * m.P_o,
+                       "piston P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+}
+
+TEST(LbfgsConverges, SlabRandomClusters) {
+  const Model m = model_for(LoadingModel::slab);
+  int tested = 0;
+  for (std::uint64_t seed = 1; seed < 60 && tested < 4; ++seed) {
+    const State s = testing::random_cluster(seed, m);
+    if (!bonded_network(s)) continue;
+    ++tested;
+    for (double p : {0.1, 3.0})
+      expect_converges(s, m, p * m.P_o, "slab P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+  }
+  EXPECT_EQ(tested, 4);
+}
+
+// A bulk box with its strain free jams against the periodic images; it must stay above what
+// the model represents: L > 4a for the core's neighbour search, and more than twice the
+// separation of any bonded pair (1.25 to 1.5 at rest), or the minimum image of a bond jumps. Hence
+// frictionless spheres for the free box (16 jam near L = 2.4) and bonds only in a fixed box.
+TEST(LbfgsConverges, BulkIsoFrictionlessRandomClusters) {
+  Model m = model_for(LoadingModel::bulk, BoxMode::iso);
+  m.bond_mode = BondMode::none;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    State s = testing::random_cluster(seed, m, 16);
+    s.bonds = BondList(s.size(), s.pins_per_sphere);
+    expect_converges(s, m, 0.1 * m.P_o, "bulk iso seed " + std::to_string(seed));
+  }
+}
+
+TEST(LbfgsConverges, BulkFixedBoxBondedRandomClusters) {
+  const Model m = model_for(LoadingModel::bulk, BoxMode::fixed);
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u})
+    expect_converges(testing::random_cluster(seed, m), m, m.P_o, "bulk fixed seed " + std::to_string(seed));
+}
+
+TEST(LbfgsLimits, TinyBudgetReportsMaxIterations) {
+  const Model m = model_for(LoadingModel::piston);
+  State s = testing::random_cluster(1, m);
+  LbfgsOptions options;
+  options.max_evaluations = 15;
+  const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options);
+  EXPECT_EQ(r.termination, Termination::max_iterations) << r.message;
+  EXPECT_GT(r.residual.relative, options.tolerance);
+  EXPECT_NE(r.message.find("budget"), std::string::npos) << r.message;
+  expect_feasible(s, m);
+}
+
+// With plain energy differences NLopt's line search loses the decrease in round-off near 1e-7:
+// the solver must say stalled, name NLopt's code, and keep the best state it reached.
+TEST(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
+  const Model m = model_for(LoadingModel::piston);
+  for (std::uint64_t seed : {1u, 2u}) {
+    State s = testing::random_cluster(seed, m);
+    const double start = residual_of(s, m, m.P_o).relative;
+    LbfgsOptions options;
+    options.gradient_differences = false;
+    const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options);
+    EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+    EXPECT_GT(r.residual.relative, options.tolerance);
+    EXPECT_LT(r.residual.relative, 1e-3 * start);
+    EXPECT_NE(r.message.find("NLOPT_"), std::string::npos) << r.message;
+    EXPECT_DOUBLE_EQ(residual_of(s, m, m.P_o).relative, r.residual.relative);
+  }
+}
+
+// Overlaps drawn just below the hard limit under a pressure that pushes them into it: line-search
+// trials past the limit happen and must be backed off, and the result stays feasible.
+TEST(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
+  const Model m = model_for(LoadingModel::piston);
+  int refused = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    State s = testing::random_cluster(seed, m, 6, 0.044, 0.049);
+    // random_cluster presses the top wall in by more than this; keep both walls just inside.
+    double lo = s.position[0].z(), hi = lo;
+    for (const auto& x : s.position) {
+      lo = std::min(lo, x.z());
+      hi = std::max(hi, x.z());
+    }
+    s.walls = {lo - m.a + 0.046, hi + m.a - 0.046};
+    expect_feasible(s, m);
+    const double pressure = 20.0 * m.P_o;
+    LbfgsStatistics stats;
+    const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, pressure), LbfgsOptions{}, &stats);
+    refused += stats.infeasible_trials;
+    EXPECT_EQ(r.termination, Termination::converged) << "seed " << seed << ": " << r.message;
+    expect_feasible(s, m);
+    EXPECT_LE(residual_of(s, m, pressure).relative, 1e-10);
+  }
+  EXPECT_GT(refused, 0) << "no trial crossed the limit: the back-off was not exercised";
+}
+
+TEST(LbfgsHardLimit, InfeasibleStartFailsAndLeavesTheState) {
+  const Model m = model_for(LoadingModel::piston);
+  State s = testing::random_cluster(1, m);
+  // Push sphere 1 into its parent past delta_max.
+  const Eigen::Vector3d d = s.box.minimum_image(s.position[1] - s.position[0]);
+  s.position[1] = s.position[0] + d.normalized() * (2 * m.a - 1.2 * m.delta_max);
+  const State before = s;
+  const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), LbfgsOptions{});
+  EXPECT_EQ(r.termination, Termination::failure);
+  EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;
+  EXPECT_EQ(s.position, before.position);
+}
+
+TEST(LbfgsOptionsValidation, NamesTheField) {
+  LbfgsOptions o;
+  std::string why;
+  EXPECT_TRUE(o.is_valid(&why));
+  o.memory = 0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("memory"), std::string::npos);
+  o = {};
+  o.tolerance = -1;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("tolerance"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace oedo
