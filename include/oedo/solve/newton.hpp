@@ -1,0 +1,122 @@
+#pragma once
+// Sparse Newton minimization of the enthalpy at fixed bond topology and slab membership, with
+// CHOLMOD. Converged means Residual::relative <= tolerance; certified means, in addition, that the
+// final Hessian (exact zero modes aside) has no eigenvalue below -certify_shift on the Jacobi scale.
+// Every accepted state is feasible (no overlap past the hard limit).
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "oedo/energy/dof_map.hpp"
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/model/state.hpp"
+#include "oedo/solve/summary.hpp"
+
+namespace oedo {
+
+/// Trust-region Newton along the Levenberg-Marquardt curve: each step solves (H + mu D) p = -g on
+/// the dofs left after pinning the three global translations, with the smallest mu >= min_shift
+/// that makes H + mu D positive definite and |p| <= radius (so the pure Newton step where H is
+/// convex and the step fits). D_ii = max(|H_ii|, diagonal_floor * kappa * m_i), kappa the median
+/// of |H_ii| / m_i, m_i the squared length of dof i (1 for translations and walls, a^2 for
+/// rotations, L^2 for the box strain). |p| = max_i |p_i| sqrt(m_i): the largest move of a sphere,
+/// wall, pin (a |rotation|) or box face (L |strain|), in simulation lengths.
+struct NewtonOptions {
+  /// Stop when Residual::relative <= tolerance at an accepted (or the starting) state.
+  double tolerance = 1e-10;
+  /// Accepted steps (plus saddle escapes); reaching it ends as Termination::max_iterations.
+  int max_iterations = 500;
+
+  /// mu of the first factorization; later ones start from the last accepted mu.
+  double initial_shift = 1e-4;
+  /// mu never drops below this: it keeps H + mu D regular along exact local zero modes (rattlers,
+  /// a sphere's spin about its only bond), where the gradient vanishes and the step should too.
+  double min_shift = 1e-10;
+  /// No positive definite H + mu D with mu <= max_shift ends the solve as Termination::stalled.
+  double max_shift = 1e12;
+  /// When H + mu D is not positive definite and no larger mu is known to work: mu = max(10 mu,
+  /// indefinite_shift).
+  double indefinite_shift = 1e-6;
+  /// D_ii is at least diagonal_floor * kappa * m_i: a dof nothing resists yet (a wall short of
+  /// contact) is damped like a typical one, so its step does not dwarf the stiff ones'.
+  double diagonal_floor = 0.1;
+  /// Accept a step when (actual decrease) >= accept_ratio * (decrease predicted by the quadratic
+  /// model with the unshifted H). Below the enthalpy's round-off (predicted decrease under
+  /// roundoff_energy * sum |terms|) a step is accepted instead when it lowers Residual::relative
+  /// and does not raise H by more than that round-off.
+  double accept_ratio = 1e-4;
+  double roundoff_energy = 1e-14;
+  /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
+  /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
+  /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
+  /// which the next Hessian holds). Stalled when it falls to a few ulps of the coordinates.
+  double max_step = 0.25;
+  /// A trial past the hard limit is halved, at most max_backtracks times in all; a feasible trial
+  /// that fails the ratio test is halved at most ratio_backtracks times before it is rejected.
+  int max_backtracks = 60;
+  int ratio_backtracks = 8;
+
+  /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
+  /// count as zero modes, below -certify_shift as negative modes, with D_ii = max(|H_ii|,
+  /// certify_floor * median |H_jj|): relative to each dof's own stiffness, except dofs stiff only at
+  /// round-off level (a bond at zero tension), whose round-off the scaling must not blow up.
+  double certify_shift = 1e-9;
+  double certify_floor = 1e-4;
+  /// At a converged point with negative modes, step along the most negative direction of the
+  /// certification factor (length escape_step as max_step measures it) and resume, at most this
+  /// many times. 0 reports the saddle (certified false) without trying to leave it.
+  int max_saddle_escapes = 20;
+  double escape_step = 0.05;
+
+  /// Called after every accepted step with the new state and its evaluation (logging, tests).
+  std::function<void(const State&, const Evaluation&)> on_accept;
+
+  /// False, with the field, its value and the violated bound in *message, if an option is invalid.
+  bool is_valid(std::string* message) const;
+};
+
+/// Counters of one minimize_newton call, beyond what MinimizeSummary carries.
+struct NewtonStatistics {
+  int factorizations = 0;      ///< numeric Cholesky factorizations (successful or not)
+  int not_positive_definite = 0;  ///< of those, how many CHOLMOD found not positive definite
+  int analyses = 0;            ///< symbolic analyses (one per distinct sparsity pattern met)
+  int rejected_steps = 0;      ///< trials refused by the ratio / residual test
+  int infeasible_trials = 0;   ///< trials past the hard limit, halved instead
+  int saddle_escapes = 0;      ///< negative-curvature steps taken from converged saddles
+  int pinned_modes = 0;        ///< global translations pinned (3 for N >= 1)
+  int near_zero_modes = -1;    ///< final Hessian eigenvalues within +-certify_shift (pinned aside)
+  double final_shift = 0.0;    ///< mu at the end
+};
+
+/// Minimizes the enthalpy over the dofs at fixed bond topology and slab membership, in place.
+/// `dofs` must be built for `state`. The start must be feasible (else failure, state untouched).
+/// certified = converged and no negative mode; negative_modes is also set after max_iterations or
+/// stalled (-1 after a failure). zero_modes = the pinned global translations (3) + the near-zero
+/// modes of the final Hessian (rattlers, unresisted spins, floppy clusters).
+/// `seconds` is process CPU time (CLOCK_PROCESS_CPUTIME_ID, so BLAS threads count too).
+MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
+                                const NewtonOptions& options, NewtonStatistics* statistics = nullptr);
+
+/// Inertia of a symmetric matrix relative to a threshold, from CHOLMOD's simplicial LDL^T of
+/// S H S +- shift I, S_ii = max(|H_ii|, floor * median |H_jj|)^-1/2 (median over unpinned nonzero
+/// diagonals), pinned dofs removed (Sylvester's law: the signs of D count the eigenvalues on either
+/// side of -+shift).
+struct Inertia {
+  bool ok = false;         ///< false if a factorization failed (see message)
+  int negative = -1;       ///< eigenvalues below -shift
+  int near_zero = -1;      ///< eigenvalues in [-shift, shift)
+  int positive = -1;       ///< eigenvalues at or above shift
+  std::string message;
+};
+
+/// hessian: symmetric, of which the upper triangle is read (Evaluation::hessian's both triangles
+/// will do); pinned: empty or one flag per row.
+/// If negative_direction is given and negative > 0, it receives v with v^T H v < 0 (zero on
+/// pinned rows), from the most negative pivot: v = S P^T L^-T e_k.
+Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift,
+                        const std::vector<char>& pinned = {}, double floor = 1e-4,
+                        Eigen::VectorXd* negative_direction = nullptr);
+
+}  // namespace oedo

@@ -1,0 +1,190 @@
+// CHOLMOD ownership and the block-pattern upper triangle (see cholmod_wrap.hpp). CHOLMOD's own
+// printing is silenced: every status is turned into a FactorStatus and reported by the caller.
+#include "cholmod_wrap.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace oedo::detail {
+
+CholmodCommon::CholmodCommon(bool ll) {
+  cholmod_start(&common_);
+  common_.print = 0;
+  common_.error_handler = nullptr;
+  common_.final_ll = ll ? 1 : 0;
+  // Inertia needs D: only the simplicial factorization offers LDL'.
+  if (!ll) common_.supernodal = CHOLMOD_SIMPLICIAL;
+  common_.quick_return_if_not_posdef = 1;
+}
+
+CholmodCommon::~CholmodCommon() { cholmod_finish(&common_); }
+
+CholmodSparse::CholmodSparse(cholmod_common* c, int n, int nnz) : c_(c) {
+  a_ = cholmod_allocate_sparse(n, n, std::max(nnz, 1), 1, 1, 1, CHOLMOD_REAL, c_);
+  if (!a_) throw std::bad_alloc();
+}
+
+CholmodSparse::~CholmodSparse() { cholmod_free_sparse(&a_, c_); }
+
+CholmodDense::CholmodDense(cholmod_common* c, const Eigen::VectorXd& v) : c_(c) {
+  d_ = cholmod_allocate_dense(v.size(), 1, v.size(), CHOLMOD_REAL, c_);
+  if (!d_) throw std::bad_alloc();
+  std::copy(v.data(), v.data() + v.size(), static_cast<double*>(d_->x));
+}
+
+CholmodDense::~CholmodDense() {
+  if (d_) cholmod_free_dense(&d_, c_);
+}
+
+Eigen::VectorXd CholmodDense::vector() const {
+  if (!d_) return {};
+  const auto* x = static_cast<const double*>(d_->x);
+  return Eigen::Map<const Eigen::VectorXd>(x, static_cast<Eigen::Index>(d_->nrow));
+}
+
+CholmodFactor::~CholmodFactor() {
+  if (l_) cholmod_free_factor(&l_, c_);
+}
+
+bool CholmodFactor::analyze(cholmod_sparse* a) {
+  if (l_) cholmod_free_factor(&l_, c_);
+  l_ = cholmod_analyze(a, c_);
+  return l_ != nullptr && c_->status >= CHOLMOD_OK;
+}
+
+FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
+  c_->status = CHOLMOD_OK;
+  if (!l_) return FactorStatus::fatal;
+  const int ok = cholmod_factorize(a, l_, c_);
+  if (!ok || c_->status < CHOLMOD_OK) return FactorStatus::fatal;
+  if (c_->status == CHOLMOD_NOT_POSDEF || l_->minor < l_->n)
+    return l_->is_ll ? FactorStatus::not_positive_definite : FactorStatus::zero_pivot;
+  return FactorStatus::ok;
+}
+
+Eigen::VectorXd CholmodFactor::solve(const Eigen::VectorXd& b, int sys) {
+  CholmodDense rhs(c_, b);
+  CholmodDense x(c_, cholmod_solve(sys, l_, rhs.get(), c_));
+  if (!x.get()) return {};
+  return x.vector();
+}
+
+Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n) {
+  std::vector<int> start(n + 1, 0);
+  for (const auto& t : triplets)
+    if (t.row() <= t.col()) ++start[t.col() + 1];
+  for (int c = 0; c < n; ++c) start[c + 1] += start[c];
+  std::vector<int> row(start[n]), next(start.begin(), start.end() - 1);
+  std::vector<double> value(start[n]);
+  for (const auto& t : triplets) {
+    if (t.row() > t.col()) continue;
+    const int k = next[t.col()]++;
+    row[k] = t.row();
+    value[k] = t.value();
+  }
+  // Merge duplicates column by column; slot[r] is where row r went in the current column.
+  std::vector<int> slot(n, -1), out_row;
+  std::vector<double> out_value;
+  std::vector<int> outer(n + 1, 0);
+  out_row.reserve(triplets.size() / 4);
+  out_value.reserve(triplets.size() / 4);
+  std::vector<std::pair<int, double>> column;
+  for (int c = 0; c < n; ++c) {
+    column.clear();
+    for (int k = start[c]; k < start[c + 1]; ++k) {
+      const int r = row[k];
+      if (slot[r] < 0 || slot[r] >= static_cast<int>(column.size()) || column[slot[r]].first != r) {
+        slot[r] = static_cast<int>(column.size());
+        column.emplace_back(r, value[k]);
+      } else {
+        column[slot[r]].second += value[k];
+      }
+    }
+    std::sort(column.begin(), column.end());
+    for (const auto& [r, v] : column) {
+      out_row.push_back(r);
+      out_value.push_back(v);
+    }
+    outer[c + 1] = static_cast<int>(out_row.size());
+  }
+  Eigen::SparseMatrix<double> h(n, n);
+  h.resizeNonZeros(static_cast<Eigen::Index>(out_row.size()));
+  std::copy(outer.begin(), outer.end(), h.outerIndexPtr());
+  std::copy(out_row.begin(), out_row.end(), h.innerIndexPtr());
+  std::copy(out_value.begin(), out_value.end(), h.valuePtr());
+  return h;
+}
+
+bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group) {
+  const int n = static_cast<int>(h.cols());
+  const int n_groups = n > 0 ? group.back() + 1 : 0;
+  std::vector<std::vector<int>> rows(n_groups);
+  std::vector<int> seen(n_groups, -1);
+  for (int g = 0; g < n_groups; ++g) {
+    rows[g].push_back(g);  // the diagonal block always, so the shift has somewhere to go
+    seen[g] = g;
+  }
+  for (int c = 0; c < n; ++c) {
+    const int gc = group[c];
+    for (Eigen::SparseMatrix<double>::InnerIterator it(h, c); it; ++it) {
+      const int gr = group[it.row()];
+      if (gr > gc || seen[gr] == gc) continue;
+      seen[gr] = gc;
+      rows[gc].push_back(gr);
+    }
+  }
+  for (auto& r : rows) std::sort(r.begin(), r.end());
+  if (a_ && rows == group_rows_ && group == group_) return false;
+
+  group_rows_ = std::move(rows);
+  group_ = group;
+  std::vector<int> first(n_groups + 1, n);
+  for (int d = n - 1; d >= 0; --d) first[group[d]] = d;
+  for (int g = n_groups - 1; g >= 0; --g) first[g] = std::min(first[g], first[g + 1]);
+  long nnz = 0;
+  for (int c = 0; c < n; ++c)
+    for (int gr : group_rows_[group[c]]) nnz += (gr == group[c]) ? c - first[gr] + 1 : first[gr + 1] - first[gr];
+  a_ = std::make_unique<CholmodSparse>(c_, n, static_cast<int>(nnz));
+  int* ap = a_->col();
+  int* ai = a_->row();
+  int k = 0;
+  for (int c = 0; c < n; ++c) {
+    ap[c] = k;
+    for (int gr : group_rows_[group[c]]) {
+      const int last = (gr == group[c]) ? c + 1 : first[gr + 1];
+      for (int r = first[gr]; r < last; ++r) ai[k++] = r;
+    }
+  }
+  ap[n] = k;
+  return true;
+}
+
+void UpperBlockMatrix::fill(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+                            const std::vector<char>& pinned, const Eigen::VectorXd& diag_add) {
+  const int n = static_cast<int>(h.cols());
+  const int* ap = a_->col();
+  const int* ai = a_->row();
+  double* ax = a_->value();
+  std::fill(ax, ax + ap[n], 0.0);
+  auto is_pinned = [&](int d) { return !pinned.empty() && pinned[d]; };
+  auto s = [&](int d) { return scale.size() > 0 ? scale[d] : 1.0; };
+  for (int c = 0; c < n; ++c) {
+    if (is_pinned(c)) continue;
+    for (Eigen::SparseMatrix<double>::InnerIterator it(h, c); it; ++it) {
+      const int r = static_cast<int>(it.row());
+      if (r > c || is_pinned(r)) continue;
+      const int* pos = std::lower_bound(ai + ap[c], ai + ap[c + 1], r);
+      ax[pos - ai] += s(r) * s(c) * it.value();
+    }
+  }
+  // Rows are sorted and end at the diagonal.
+  for (int c = 0; c < n; ++c) {
+    double& diag = ax[ap[c + 1] - 1];
+    if (is_pinned(c))
+      diag = 1.0;
+    else if (diag_add.size() > 0)
+      diag += diag_add[c];
+  }
+}
+
+}  // namespace oedo::detail

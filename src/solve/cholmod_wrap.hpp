@@ -1,0 +1,114 @@
+#pragma once
+// RAII ownership of CHOLMOD's common, sparse, factor and dense objects (int indices), and the
+// one upper-triangular matrix the Newton solver factorizes: a block sparsity pattern over dof
+// groups, kept while the groups that interact stay the same, so the symbolic analysis can be reused.
+#include <cholmod.h>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <vector>
+
+namespace oedo::detail {
+
+class CholmodCommon {
+ public:
+  /// ll: factorize as LL' (fails on a non-positive pivot); else simplicial LDL' (fails only on an
+  /// exact zero pivot), which the inertia count needs.
+  explicit CholmodCommon(bool ll);
+  ~CholmodCommon();
+  CholmodCommon(const CholmodCommon&) = delete;
+  CholmodCommon& operator=(const CholmodCommon&) = delete;
+  cholmod_common* get() { return &common_; }
+
+ private:
+  cholmod_common common_;
+};
+
+class CholmodSparse {
+ public:
+  CholmodSparse(cholmod_common* c, int n, int nnz);  ///< square, upper (stype 1), sorted, packed
+  ~CholmodSparse();
+  CholmodSparse(const CholmodSparse&) = delete;
+  CholmodSparse& operator=(const CholmodSparse&) = delete;
+  cholmod_sparse* get() { return a_; }
+  int* col() { return static_cast<int*>(a_->p); }
+  int* row() { return static_cast<int*>(a_->i); }
+  double* value() { return static_cast<double*>(a_->x); }
+
+ private:
+  cholmod_common* c_;
+  cholmod_sparse* a_ = nullptr;
+};
+
+class CholmodDense {
+ public:
+  CholmodDense(cholmod_common* c, const Eigen::VectorXd& v);  ///< a copy of v as one column
+  CholmodDense(cholmod_common* c, cholmod_dense* owned) : c_(c), d_(owned) {}
+  ~CholmodDense();
+  CholmodDense(const CholmodDense&) = delete;
+  CholmodDense& operator=(const CholmodDense&) = delete;
+  cholmod_dense* get() { return d_; }
+  Eigen::VectorXd vector() const;
+
+ private:
+  cholmod_common* c_;
+  cholmod_dense* d_ = nullptr;
+};
+
+enum class FactorStatus { ok, not_positive_definite, zero_pivot, fatal };
+
+class CholmodFactor {
+ public:
+  explicit CholmodFactor(cholmod_common* c) : c_(c) {}
+  ~CholmodFactor();
+  CholmodFactor(const CholmodFactor&) = delete;
+  CholmodFactor& operator=(const CholmodFactor&) = delete;
+
+  /// Symbolic analysis (fill-reducing ordering, elimination tree) of a's pattern.
+  bool analyze(cholmod_sparse* a);
+  bool analyzed() const { return l_ != nullptr; }
+  /// Numeric factorization of a (same pattern as analyzed). CHOLMOD returns TRUE on a matrix that
+  /// is not positive definite, so the status and L->minor are checked here.
+  FactorStatus factorize(cholmod_sparse* a);
+  /// x = A^-1 b with the last successful factorization; sys another CHOLMOD_* system if needed.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, int sys = CHOLMOD_A);
+  cholmod_factor* get() { return l_; }
+
+ private:
+  cholmod_common* c_;
+  cholmod_factor* l_ = nullptr;
+};
+
+/// Sums the triplets on and above the diagonal into a compressed n x n upper triangle (rows
+/// sorted): half the work of Eigen's setFromTriplets on both triangles, which dominated an
+/// iteration's own cost. Use it through selfadjointView<Eigen::Upper>().
+Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n);
+
+/// The upper triangle of a symmetric n x n matrix, stored for CHOLMOD, whose pattern is the union
+/// of full blocks between dof groups (a sphere's translation, its rotation, a wall, the box) that
+/// share any nonzero: values may come and go inside a block without changing the pattern.
+class UpperBlockMatrix {
+ public:
+  explicit UpperBlockMatrix(cholmod_common* c) : c_(c) {}
+
+  /// h: the upper triangle is read, the lower ignored. group[d] = group of dof d, nondecreasing in
+  /// d. Returns true if the pattern changed (or was built for the first time): a new symbolic
+  /// analysis is then needed.
+  bool update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group);
+
+  /// A = S H S on unpinned rows and columns (S = diag(scale), or 1 if scale is empty), 1 on the
+  /// diagonal of pinned ones, plus diag_add on the diagonal of unpinned ones.
+  void fill(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+            const std::vector<char>& pinned, const Eigen::VectorXd& diag_add);
+
+  cholmod_sparse* get() { return a_ ? a_->get() : nullptr; }
+
+ private:
+  cholmod_common* c_;
+  std::vector<std::vector<int>> group_rows_;  ///< per group, the groups <= it that it touches
+  std::vector<int> group_;
+  std::unique_ptr<CholmodSparse> a_;
+};
+
+}  // namespace oedo::detail

@@ -1,0 +1,539 @@
+// Sparse trust-region Newton (see newton.hpp): each iteration pins the global translations, fits
+// the shift of (H + mu D) p = -g to the trust radius (CHOLMOD, symbolic analysis kept while the
+// pattern holds), halves trials past the hard limit and accepts by actual / predicted decrease.
+// A converged point is certified from its Hessian's inertia, or left along negative curvature.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cholmod_wrap.hpp"
+#include "oedo/solve/newton.hpp"
+#include "oedo/solve/residual.hpp"
+
+namespace oedo {
+namespace {
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string dof_name(const DofMap& dofs, int k) {
+  static const char* axis[] = {"x", "y", "z"};
+  for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
+    if (k >= dofs.translation[i] && k < dofs.translation[i] + 3)
+      return fmt::format("sphere {} translation {}", i, axis[k - dofs.translation[i]]);
+    if (dofs.rotation[i] >= 0 && k >= dofs.rotation[i] && k < dofs.rotation[i] + 3)
+      return fmt::format("sphere {} rotation {}", i, axis[k - dofs.rotation[i]]);
+  }
+  if (k == dofs.wall_bottom) return "bottom wall";
+  if (k == dofs.wall_top) return "top wall";
+  if (k == dofs.box_strain) return "box strain";
+  return fmt::format("dof {}", k);
+}
+
+/// Where the state holds a non-finite number, or "".
+std::string non_finite_state(const State& s) {
+  for (int i = 0; i < s.size(); ++i) {
+    if (!s.position[i].allFinite()) return fmt::format("position of sphere {}", i);
+    if (i < static_cast<int>(s.orientation.size()) && !s.orientation[i].coeffs().allFinite())
+      return fmt::format("orientation of sphere {}", i);
+  }
+  if (!std::isfinite(s.walls.bottom) || !std::isfinite(s.walls.top)) return "wall heights";
+  if (!s.box.length.allFinite()) return "box lengths";
+  return {};
+}
+
+/// Where an evaluation holds NaN (or an infinity other than the core's hard limit), or "".
+std::string non_finite(const Evaluation& ev, const DofMap& dofs) {
+  if (!std::isfinite(ev.energy.bonds)) return "bond energy";
+  if (!std::isfinite(ev.energy.load)) return "load energy";
+  if (std::isnan(ev.energy.core)) return "core energy";
+  if (std::isnan(ev.energy.walls)) return "wall energy";
+  if (!ev.feasible) return {};  // +inf core or wall energy: past the hard limit, derivatives unused
+  for (Eigen::Index k = 0; k < ev.gradient.size(); ++k)
+    if (!std::isfinite(ev.gradient[k])) return "gradient at " + dof_name(dofs, static_cast<int>(k));
+  for (const auto& t : ev.triplets)
+    if (!std::isfinite(t.value()))
+      return fmt::format("Hessian entry ({}, {})", dof_name(dofs, t.row()), dof_name(dofs, t.col()));
+  return {};
+}
+
+double energy_magnitude(const EnergyParts& e) {
+  return std::abs(e.bonds) + std::abs(e.core) + std::abs(e.walls) + std::abs(e.load);
+}
+
+/// The neighbour search needs every periodic length above twice the contact distance.
+bool box_too_small(const State& s, double a) {
+  for (int c = 0; c < 3; ++c)
+    if (s.box.periodic(c) && !(s.box.length[c] > 4.0 * a)) return true;
+  return false;
+}
+
+/// Dof groups (a sphere's translation, its rotation, each wall, the box), in dof order.
+std::vector<int> dof_groups(const DofMap& dofs) {
+  std::vector<int> start(dofs.size, 0);
+  for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
+    start[dofs.translation[i]] = 1;
+    if (dofs.rotation[i] >= 0) start[dofs.rotation[i]] = 1;
+  }
+  for (int k : {dofs.wall_bottom, dofs.wall_top, dofs.box_strain})
+    if (k >= 0) start[k] = 1;
+  std::vector<int> group(dofs.size);
+  int g = -1;
+  for (int k = 0; k < dofs.size; ++k) {
+    if (start[k] || k == 0) ++g;
+    group[k] = g;
+  }
+  return group;
+}
+
+/// Length of a unit move of each dof: 1 (sphere, wall), a (rotation), the strained box length.
+Eigen::VectorXd dof_lengths(const State& s, const DofMap& dofs, double a) {
+  Eigen::VectorXd len = Eigen::VectorXd::Ones(dofs.size);
+  for (int r : dofs.rotation)
+    if (r >= 0) len.segment<3>(r).setConstant(a);
+  if (dofs.box_strain >= 0)
+    len[dofs.box_strain] = dofs.box_mode == BoxMode::iso ? s.box.length.maxCoeff() : s.box.length.z();
+  return len;
+}
+
+double step_length(const Eigen::VectorXd& p, const Eigen::VectorXd& len) {
+  return p.size() > 0 ? p.cwiseAbs().cwiseProduct(len).maxCoeff() : 0.0;
+}
+
+/// Pins, on each axis, the translation of the sphere stiffest along it: this removes the exact
+/// zero mode of a rigid translation of everything (walls included) without touching rattlers.
+std::vector<char> pin_translations(const Eigen::SparseMatrix<double>& h, const DofMap& dofs) {
+  std::vector<char> pinned(dofs.size, 0);
+  if (dofs.translation.empty()) return pinned;
+  for (int c = 0; c < 3; ++c) {
+    int best = dofs.translation[0] + c;
+    double stiffest = -1.0;
+    for (int t : dofs.translation) {
+      const double d = h.coeff(t + c, t + c);
+      if (d > stiffest) {
+        stiffest = d;
+        best = t + c;
+      }
+    }
+    pinned[best] = 1;
+  }
+  return pinned;
+}
+
+/// Marquardt's metric D_ii = max(|H_ii|, floor kappa m_i), kappa the median stiffness per m_i.
+Eigen::VectorXd marquardt_diagonal(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& len,
+                                   const std::vector<char>& pinned, double floor, double fallback) {
+  const int n = static_cast<int>(h.rows());
+  Eigen::VectorXd diag(n);
+  std::vector<double> per_metric;
+  for (int k = 0; k < n; ++k) {
+    diag[k] = std::abs(h.coeff(k, k));
+    if (!pinned[k] && diag[k] > 0.0) per_metric.push_back(diag[k] / (len[k] * len[k]));
+  }
+  double kappa = fallback;
+  if (!per_metric.empty()) {
+    auto mid = per_metric.begin() + per_metric.size() / 2;
+    std::nth_element(per_metric.begin(), mid, per_metric.end());
+    kappa = *mid;
+  }
+  for (int k = 0; k < n; ++k) diag[k] = std::max(diag[k], floor * kappa * len[k] * len[k]);
+  return diag;
+}
+
+/// Copies what apply_step moves. Trials need nothing else, and the pins and bonds of a state
+/// run to megabytes.
+void copy_configuration(const State& from, State& to) {
+  to.position = from.position;
+  to.orientation = from.orientation;
+  to.walls = from.walls;
+  to.box = from.box;
+}
+
+/// Factorizations per iteration spent fitting the step to the trust radius (more only while no
+/// positive definite shift has been found).
+constexpr int kShiftTrials = 8;
+
+class Solver {
+ public:
+  Solver(State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options)
+      : state_(state), dofs_(dofs), enthalpy_(enthalpy), model_(enthalpy.model()), opt_(options),
+        n_(dofs.size), group_(dof_groups(dofs)), common_(true), matrix_(common_.get()), factor_(common_.get()) {}
+
+  MinimizeSummary run();
+  NewtonStatistics statistics;
+
+ private:
+  struct Outcome {
+    bool done = false;
+    Termination termination = Termination::failure;
+    std::string message;
+  };
+
+  bool evaluate(const State& s, Need need, Evaluation& ev, std::string& error);
+  Residual residual(const State& s, const Evaluation& ev) const {
+    return measure_residual(ev.gradient, dofs_, residual_scales(s, model_, enthalpy_.pressure()));
+  }
+  struct System {
+    Eigen::SparseMatrix<double> h;
+    std::vector<char> pinned;
+    Eigen::VectorXd len, diag, rhs;
+  };
+  Outcome newton_step();
+  Outcome choose_step(const System& sys, Eigen::VectorXd& p, double& length);
+  bool escape_saddle(const Eigen::VectorXd& direction);
+  double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
+  /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
+  bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
+  void accept(Evaluation&& ev);
+  MinimizeSummary finish(Termination t, std::string message, bool certify);
+
+  State& state_;
+  const DofMap& dofs_;
+  const Enthalpy& enthalpy_;
+  const Model& model_;
+  const NewtonOptions& opt_;
+  const int n_;
+  const std::vector<int> group_;
+  detail::CholmodCommon common_;
+  detail::UpperBlockMatrix matrix_;
+  detail::CholmodFactor factor_;
+
+  State trial_;  ///< the trial configuration (same pins and bonds as state_)
+  Evaluation ev_;
+  Residual res_;
+  double mu_ = 0.0, radius_ = 0.0;
+  int iterations_ = 0, evaluations_ = 0;
+  double t0_ = cpu_seconds();
+  Inertia inertia_;
+};
+
+bool Solver::evaluate(const State& s, Need need, Evaluation& ev, std::string& error) {
+  if (box_too_small(s, model_.a)) {
+    ev = Evaluation{};
+    ev.feasible = false;
+    return true;
+  }
+  try {
+    ev = enthalpy_.evaluate(s, dofs_, need);
+  } catch (const std::exception& e) {
+    error = fmt::format("the enthalpy evaluation threw: {}", e.what());
+    return false;
+  }
+  ++evaluations_;
+  const std::string bad = non_finite(ev, dofs_);
+  if (!bad.empty()) {
+    error = "non-finite " + bad;
+    return false;
+  }
+  return true;
+}
+
+bool Solver::try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error) {
+  copy_configuration(state_, trial_);
+  apply_step(trial_, dofs_, step);
+  return evaluate(trial_, need, ev, error);
+}
+
+void Solver::accept(Evaluation&& ev) {
+  std::swap(state_.position, trial_.position);
+  std::swap(state_.orientation, trial_.orientation);
+  std::swap(state_.walls, trial_.walls);
+  std::swap(state_.box, trial_.box);
+  ev_ = std::move(ev);
+  ++iterations_;
+  if (opt_.on_accept) opt_.on_accept(state_, ev_);
+}
+
+Solver::Outcome Solver::newton_step() {
+  System sys;
+  sys.h = detail::upper_from_triplets(ev_.triplets, n_);
+  sys.pinned = pin_translations(sys.h, dofs_);
+  sys.len = dof_lengths(state_, dofs_, model_.a);
+  sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
+                                model_.k_c > 0.0 ? model_.k_c : model_.k);
+  if (matrix_.update_pattern(sys.h, group_)) {
+    ++statistics.analyses;
+    if (!factor_.analyze(matrix_.get())) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
+  }
+  sys.rhs = -ev_.gradient;
+  for (int k = 0; k < n_; ++k)
+    if (sys.pinned[k]) sys.rhs[k] = 0.0;
+  const double energy = ev_.energy.total();
+  // Below this a step cannot move a coordinate by more than a few ulps.
+  double coordinate = 1.0;
+  for (const auto& x : state_.position) coordinate = std::max(coordinate, x.cwiseAbs().maxCoeff());
+
+  while (true) {
+    if (radius_ < 16.0 * std::numeric_limits<double>::epsilon() * coordinate)
+      return {true, Termination::stalled,
+              fmt::format("stalled: the trust radius fell to {:.3g} without an acceptable step (relative residual "
+                          "{:.3g} > tolerance {:.3g}: the enthalpy's round-off floor, or a non-smooth point)",
+                          radius_, res_.relative, opt_.tolerance)};
+    Eigen::VectorXd p;
+    double length = 0.0;
+    if (const Outcome o = choose_step(sys, p, length); o.done) return o;
+    const double gp = ev_.gradient.dot(p), php = p.dot(sys.h.selfadjointView<Eigen::Upper>() * p);
+
+    // Halve until feasible (the hard limit is an open set around the feasible current state), and
+    // a few times more while the ratio is poor: a contact that closes within the step is not in H,
+    // and the step up to it is still good.
+    double t = 1.0, rho = 1.0;
+    int ratio_halvings = 0;
+    bool ok = false;
+    Evaluation tev;
+    std::string error;
+    for (int b = 0; b <= opt_.max_backtracks; ++b, t *= 0.5) {
+      if (!try_step(t * p, Need::value, tev, error)) return {true, Termination::failure, "at a trial step: " + error};
+      if (!tev.feasible) {
+        ++statistics.infeasible_trials;
+        continue;
+      }
+      const double predicted = -(t * gp + 0.5 * t * t * php);
+      const double actual = energy - tev.energy.total();
+      const double noise = opt_.roundoff_energy * (energy_magnitude(ev_.energy) + energy_magnitude(tev.energy));
+      if (predicted > noise) {
+        rho = actual / predicted;
+        ok = rho >= opt_.accept_ratio;
+        if (ok || ratio_halvings++ >= opt_.ratio_backtracks) break;
+        continue;
+      }
+      // The enthalpy cannot resolve this step: judge it by the residual instead.
+      if (!evaluate(trial_, Need::hessian, tev, error))
+        return {true, Termination::failure, "at a trial step: " + error};
+      ok = actual >= -noise && residual(trial_, tev).relative < res_.relative;
+      rho = ok ? 1.0 : 0.0;
+      break;
+    }
+    const double taken = t * length;
+    if (ok) {
+      if (tev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, tev, error))
+        return {true, Termination::failure, "at an accepted step: " + error};
+      accept(std::move(tev));
+      // After a step shortened by halving the radius stays: the step met a contact or the hard
+      // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
+      // sediments). "Used the radius" means at least half of it, as choose_step aims.
+      if (t == 1.0 && rho > 0.75 && length >= 0.5 * radius_)
+        radius_ = std::min(3.0 * radius_, opt_.max_step);
+      else if (t == 1.0 && rho < 0.25)
+        radius_ = 0.25 * taken;
+      return {};
+    }
+    ++statistics.rejected_steps;
+    radius_ = 0.25 * std::min(radius_, taken);
+  }
+}
+
+Solver::Outcome Solver::choose_step(const System& sys, Eigen::VectorXd& p, double& length) {
+  // The smallest shift mu >= min_shift with H + mu D positive definite and |p(mu)| <= radius,
+  // p(mu) = -(H + mu D)^-1 g: the Newton step where H is convex and it fits, else a step of about
+  // the radius, long along negative curvature (the Levenberg-Marquardt curve standing in for the
+  // trust-region solution). mu is bracketed by values known too small (lo: not positive definite,
+  // or a step too long) and too large (hi: a step shorter than the radius allows).
+  double lo = 0.0, hi = std::numeric_limits<double>::infinity();
+  double mu = std::max(mu_, opt_.min_shift);
+  bool have = false;
+  Eigen::VectorXd best;
+  double best_mu = 0.0, best_length = 0.0;
+  auto inside = [&](double guess) { return guess > lo && guess < hi && std::isfinite(guess); };
+  for (int trial = 0; (trial < kShiftTrials || !have) && mu <= opt_.max_shift; ++trial) {
+    matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
+    ++statistics.factorizations;
+    const detail::FactorStatus status = factor_.factorize(matrix_.get());
+    if (status == detail::FactorStatus::fatal)
+      return {true, Termination::failure,
+              fmt::format("CHOLMOD factorization failed (status {})", common_.get()->status)};
+    if (status != detail::FactorStatus::ok) {
+      ++statistics.not_positive_definite;
+      lo = mu;
+      mu = std::isfinite(hi) ? std::sqrt(lo * hi) : std::max(10.0 * mu, opt_.indefinite_shift);
+      continue;
+    }
+    const Eigen::VectorXd step = factor_.solve(sys.rhs);
+    if (step.size() != n_ || !step.allFinite())
+      return {true, Termination::failure, fmt::format("non-finite Newton step (shift mu {:.3g})", mu)};
+    const double l = step_length(step, sys.len);
+    // Keep the longest step within the radius, else the shortest.
+    if (!have || (l <= radius_ ? (best_length > radius_ || l > best_length) : l < best_length)) {
+      have = true;
+      best = step;
+      best_mu = mu;
+      best_length = l;
+    }
+    if (l > 1.25 * radius_) {
+      lo = mu;
+      const double guess = shift_for_length(step, sys, mu, l, radius_);
+      mu = inside(guess) ? guess : std::isfinite(hi) ? std::sqrt(lo * hi) : 10.0 * mu;
+      continue;
+    }
+    if (l < 0.5 * radius_ && mu > opt_.min_shift) {
+      // A longer step may be allowed: below the guess's reach (the step saturating at the Newton
+      // step as mu -> 0) go straight to min_shift, where a convex H gives the Newton step itself.
+      hi = mu;
+      const double guess = shift_for_length(step, sys, mu, l, radius_);
+      mu = inside(guess) ? std::max(guess, opt_.min_shift) : lo > 0.0 ? std::sqrt(lo * hi) : opt_.min_shift;
+      continue;
+    }
+    break;
+  }
+  if (!have)
+    return {true, Termination::stalled,
+            fmt::format("stalled: H + mu D not positive definite for any shift up to {:.3g} (relative residual "
+                        "{:.3g})",
+                        opt_.max_shift, res_.relative)};
+  mu_ = best_mu;
+  p = std::move(best);
+  length = best_length;
+  if (length > radius_) {
+    p *= radius_ / length;
+    length = radius_;
+  }
+  return {};
+}
+
+double Solver::shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length,
+                                double target) {
+  // Newton's method on 1 / |p(mu)| (Hebden, More-Sorensen), exact when one mode or a free dof
+  // dominates the step: dp/dmu = -(H + mu D)^-1 D p. The 2-norm stands in for the max-norm.
+  const Eigen::VectorXd q = factor_.solve(p.cwiseProduct(sys.diag));
+  const Eigen::VectorXd mp = p.cwiseProduct(sys.len);
+  const double norm = mp.norm();
+  if (q.size() != n_ || !(norm > 0.0)) return -1.0;
+  const double goal = 0.9 * target * norm / length;
+  const double slope = mp.dot(q.cwiseProduct(sys.len)) / (norm * norm * norm);
+  return slope > 0.0 ? mu + (1.0 / goal - 1.0 / norm) / slope : -1.0;
+}
+
+bool Solver::escape_saddle(const Eigen::VectorXd& direction) {
+  Eigen::VectorXd v = direction;
+  if (v.size() != n_ || !v.allFinite()) return false;
+  if (ev_.gradient.dot(v) > 0.0) v = -v;
+  const double length = step_length(v, dof_lengths(state_, dofs_, model_.a));
+  if (!(length > 0.0)) return false;
+  v *= opt_.escape_step / length;
+  const double energy = ev_.energy.total();
+  std::string error;
+  double t = 1.0;
+  for (int b = 0; b <= opt_.max_backtracks; ++b, t *= 0.5) {
+    Evaluation tev;
+    if (!try_step(t * v, Need::value, tev, error)) return false;
+    if (!tev.feasible) {
+      ++statistics.infeasible_trials;
+      continue;
+    }
+    const double noise = opt_.roundoff_energy * (energy_magnitude(ev_.energy) + energy_magnitude(tev.energy));
+    if (tev.energy.total() < energy - noise) {
+      if (!evaluate(trial_, Need::hessian, tev, error)) return false;
+      accept(std::move(tev));
+      ++statistics.saddle_escapes;
+      radius_ = opt_.max_step;
+      return true;
+    }
+  }
+  return false;
+}
+
+MinimizeSummary Solver::finish(Termination t, std::string message, bool certify) {
+  MinimizeSummary s;
+  s.termination = t;
+  s.iterations = iterations_;
+  s.evaluations = evaluations_;
+  s.enthalpy = ev_.energy.total();
+  s.residual = res_;
+  if (certify && n_ > 0) {
+    if (!inertia_.ok) {
+      const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
+      inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor);
+    }
+    if (inertia_.ok) {
+      s.negative_modes = inertia_.negative;
+      statistics.near_zero_modes = inertia_.near_zero;
+      s.certified = t == Termination::converged && inertia_.negative == 0;
+      message += fmt::format("; Hessian: {}", inertia_.message);
+      if (t == Termination::converged)
+        message += s.certified ? " - a local minimum"
+                               : fmt::format(" - a saddle ({} escapes tried)", statistics.saddle_escapes);
+    } else {
+      message += "; certification failed: " + inertia_.message;
+    }
+  } else if (certify) {
+    s.negative_modes = 0;
+    statistics.near_zero_modes = 0;
+    s.certified = t == Termination::converged;
+  }
+  if (certify || iterations_ > 0) statistics.pinned_modes = dofs_.translation.empty() ? 0 : 3;
+  s.zero_modes = statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
+  statistics.final_shift = mu_;
+  s.message = std::move(message);
+  s.seconds = cpu_seconds() - t0_;
+  return s;
+}
+
+MinimizeSummary Solver::run() {
+  std::string why;
+  if (!opt_.is_valid(&why)) return finish(Termination::failure, "invalid options: " + why, false);
+  if (static_cast<int>(dofs_.translation.size()) != state_.size() ||
+      static_cast<int>(dofs_.rotation.size()) != state_.size())
+    return finish(Termination::failure, "the DofMap was not built for this state (sphere count differs)", false);
+  if (const std::string bad = non_finite_state(state_); !bad.empty())
+    return finish(Termination::failure, "non-finite " + bad + " in the starting state", false);
+  if (!evaluate(state_, Need::hessian, ev_, why)) return finish(Termination::failure, "at the start: " + why, false);
+  if (!ev_.feasible)
+    return finish(Termination::failure,
+                  fmt::format("the start is infeasible: overlap past the hard limit delta_max = {:.3g} (or a "
+                              "periodic box shorter than 4a)",
+                              model_.delta_max),
+                  false);
+  mu_ = opt_.initial_shift;
+  radius_ = opt_.max_step;
+  trial_ = state_;
+
+  while (true) {
+    res_ = residual(state_, ev_);
+    if (!std::isfinite(res_.relative)) return finish(Termination::failure, "non-finite residual", false);
+    if (res_.relative <= opt_.tolerance) {
+      Eigen::VectorXd direction;
+      if (n_ > 0) {
+        const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
+        inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, &direction);
+      }
+      if (inertia_.ok && inertia_.negative > 0 && statistics.saddle_escapes < opt_.max_saddle_escapes &&
+          iterations_ < opt_.max_iterations && escape_saddle(direction)) {
+        inertia_ = Inertia{};
+        continue;
+      }
+      return finish(Termination::converged,
+                    fmt::format("converged: relative residual {:.3g} <= {:.3g} after {} iterations", res_.relative,
+                                opt_.tolerance, iterations_),
+                    true);
+    }
+    if (iterations_ >= opt_.max_iterations)
+      return finish(Termination::max_iterations,
+                    fmt::format("max_iterations: {} iterations, relative residual {:.3g} > {:.3g}", iterations_,
+                                res_.relative, opt_.tolerance),
+                    true);
+    const Outcome o = newton_step();
+    if (o.done) return finish(o.termination, o.message, o.termination != Termination::failure);
+  }
+}
+
+}  // namespace
+
+MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
+                                const NewtonOptions& options, NewtonStatistics* statistics) {
+  // The state changes only when a step is accepted: a failure at the start leaves it untouched.
+  Solver solver(state, dofs, enthalpy, options);
+  MinimizeSummary summary = solver.run();
+  if (statistics) *statistics = solver.statistics;
+  return summary;
+}
+
+}  // namespace oedo

@@ -1,0 +1,127 @@
+// Certification of a stationary point: the inertia of the Jacobi-scaled Hessian about +-shift,
+// counted from the signs of D in CHOLMOD's simplicial LDL^T (Sylvester's law of inertia), and a
+// direction of negative curvature read off the same factor. The scaling makes the threshold
+// relative to each dof's own stiffness, so a stiff barrier elsewhere cannot hide a soft saddle.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cholmod_wrap.hpp"
+#include "oedo/solve/newton.hpp"
+
+namespace oedo {
+namespace {
+
+struct Pivots {
+  detail::FactorStatus status;
+  int negative = 0;
+  int most_negative = -1;  ///< column of L (permuted order) with the smallest D
+};
+
+Pivots count_pivots(detail::CholmodFactor& factor, detail::UpperBlockMatrix& a) {
+  Pivots p;
+  p.status = factor.factorize(a.get());
+  if (p.status != detail::FactorStatus::ok) return p;
+  const cholmod_factor* l = factor.get();
+  const int* lp = static_cast<const int*>(l->p);
+  const double* lx = static_cast<const double*>(l->x);
+  double smallest = 0.0;
+  for (std::size_t j = 0; j < l->n; ++j) {
+    const double d = lx[lp[j]];  // simplicial LDL': D(j,j) leads column j
+    if (d < 0.0) {
+      ++p.negative;
+      if (d < smallest) {
+        smallest = d;
+        p.most_negative = static_cast<int>(j);
+      }
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift, const std::vector<char>& pinned,
+                        double floor, Eigen::VectorXd* negative_direction) {
+  Inertia out;
+  const int n = static_cast<int>(hessian.rows());
+  if (hessian.cols() != n || (!pinned.empty() && static_cast<int>(pinned.size()) != n) || !(shift > 0.0) ||
+      shift >= 1.0 || !(floor > 0.0)) {
+    out.message = "hessian_inertia: needs a square matrix, one pin flag per row, 0 < shift < 1 and floor > 0";
+    return out;
+  }
+  for (Eigen::Index k = 0; k < hessian.nonZeros(); ++k)
+    if (!std::isfinite(hessian.valuePtr()[k])) {
+      out.message = "hessian_inertia: the matrix holds a non-finite entry";  // NaN pivots count as positive
+      return out;
+    }
+  auto is_pinned = [&](int d) { return !pinned.empty() && pinned[d]; };
+  int n_pinned = 0;
+  for (char p : pinned) n_pinned += p ? 1 : 0;
+  Eigen::VectorXd diag(n);
+  std::vector<double> nonzero;
+  for (int d = 0; d < n; ++d) {
+    diag[d] = std::abs(hessian.coeff(d, d));
+    if (!is_pinned(d) && diag[d] > 0.0) nonzero.push_back(diag[d]);
+  }
+  double typical = 1.0;
+  if (!nonzero.empty()) {
+    auto mid = nonzero.begin() + nonzero.size() / 2;
+    std::nth_element(nonzero.begin(), mid, nonzero.end());
+    typical = *mid;
+  }
+  // Round-off in H is absolute (of order u times the typical stiffness): scaling a dof by its own
+  // diagonal when that is itself round-off would turn noise into eigenvalues of order one.
+  Eigen::VectorXd scale(n);
+  for (int d = 0; d < n; ++d) scale[d] = 1.0 / std::sqrt(std::max(diag[d], floor * typical));
+  std::vector<int> group(n);
+  for (int d = 0; d < n; ++d) group[d] = d;
+
+  detail::CholmodCommon common(false);
+  detail::UpperBlockMatrix a(common.get());
+  a.update_pattern(hessian, group);
+  detail::CholmodFactor factor(common.get());
+  if (!factor.analyze(a.get())) {
+    out.message = "hessian_inertia: CHOLMOD analysis failed";
+    return out;
+  }
+  // An exact zero pivot (the shift landing on an eigenvalue) stops the LDL^T; nudge the shift.
+  auto factor_at = [&](double sigma, Pivots& p) {
+    for (int attempt = 0; attempt < 4; ++attempt, sigma *= 1.0 + 1e-6) {
+      a.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, sigma));
+      p = count_pivots(factor, a);
+      if (p.status != detail::FactorStatus::zero_pivot) break;
+    }
+    return p.status == detail::FactorStatus::ok;
+  };
+
+  Pivots below, negative;
+  if (!factor_at(-shift, below) || !factor_at(shift, negative)) {
+    out.message = "hessian_inertia: CHOLMOD LDL' factorization failed";
+    return out;
+  }
+  out.ok = true;
+  out.negative = negative.negative;
+  out.near_zero = below.negative - negative.negative;
+  out.positive = n - n_pinned - below.negative;
+  out.message = fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
+                            out.negative, out.near_zero, out.positive, shift);
+
+  if (negative_direction && negative.negative > 0) {
+    // v^T (S H S + shift I) v = D_kk < 0 for v = P^T L^-T e_k.
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+    e[negative.most_negative] = 1.0;
+    Eigen::VectorXd w = factor.solve(e, CHOLMOD_Lt);
+    Eigen::VectorXd v = w.size() == n ? factor.solve(w, CHOLMOD_Pt) : Eigen::VectorXd();
+    if (v.size() == n) {
+      for (int d = 0; d < n; ++d) v[d] = is_pinned(d) ? 0.0 : scale[d] * v[d];
+      *negative_direction = v;
+    } else {
+      negative_direction->resize(0);
+    }
+  }
+  return out;
+}
+
+}  // namespace oedo

@@ -1,0 +1,39 @@
+// Validation of NewtonOptions: every field's admissible range. On failure the message names the
+// field, the value given and the bound it breaks, as the CLI prints it.
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "oedo/solve/newton.hpp"
+
+namespace oedo {
+
+bool NewtonOptions::is_valid(std::string* message) const {
+  auto fail = [&](const char* field, double value, const char* bound) {
+    if (message) *message = fmt::format("NewtonOptions::{} = {:.6g} must be {}", field, value, bound);
+    return false;
+  };
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(tolerance)) return fail("tolerance", tolerance, "> 0");
+  if (max_iterations < 0) return fail("max_iterations", max_iterations, ">= 0");
+  if (!positive(min_shift)) return fail("min_shift", min_shift, "> 0");
+  if (!positive(max_shift) || max_shift <= min_shift) return fail("max_shift", max_shift, "> min_shift");
+  if (!positive(initial_shift) || initial_shift < min_shift || initial_shift > max_shift)
+    return fail("initial_shift", initial_shift, "in [min_shift, max_shift]");
+  if (!positive(indefinite_shift) || indefinite_shift > max_shift)
+    return fail("indefinite_shift", indefinite_shift, "in (0, max_shift]");
+  if (!positive(diagonal_floor)) return fail("diagonal_floor", diagonal_floor, "> 0");
+  if (!(accept_ratio > 0.0 && accept_ratio < 0.25)) return fail("accept_ratio", accept_ratio, "in (0, 0.25)");
+  if (!(roundoff_energy >= 0.0 && roundoff_energy < 1e-3))
+    return fail("roundoff_energy", roundoff_energy, "in [0, 1e-3)");
+  if (!positive(max_step)) return fail("max_step", max_step, "> 0");
+  if (max_backtracks < 0) return fail("max_backtracks", max_backtracks, ">= 0");
+  if (ratio_backtracks < 0) return fail("ratio_backtracks", ratio_backtracks, ">= 0");
+  if (!(certify_shift > 0.0 && certify_shift < 1.0)) return fail("certify_shift", certify_shift, "in (0, 1)");
+  if (!(certify_floor > 0.0 && certify_floor <= 1.0)) return fail("certify_floor", certify_floor, "in (0, 1]");
+  if (max_saddle_escapes < 0) return fail("max_saddle_escapes", max_saddle_escapes, ">= 0");
+  if (!positive(escape_step)) return fail("escape_step", escape_step, "> 0");
+  return true;
+}
+
+}  // namespace oedo

@@ -1,0 +1,248 @@
+// minimize_newton on small hand-built problems: each must converge to Residual::relative <= 1e-10
+// with a certified minimum (a free sphere pressed by both walls, bonded pairs, random clusters, a
+// random frictionless packing with rattlers), and bad inputs must fail with a message saying where.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/model/bond_pass.hpp"
+#include "oedo/solve/newton.hpp"
+#include "support/random_cluster.hpp"
+
+namespace oedo {
+namespace {
+
+Model make_model(LoadingModel loading, BondMode bonds, BoxMode box = BoxMode::z) {
+  Scene scene;
+  scene.loading.model = loading;
+  scene.loading.box = box;
+  scene.bonds.mode = bonds;
+  return Model::from_scene(scene);
+}
+
+State spheres(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& box, bool periodic_z) {
+  State s;
+  s.box.length = box;
+  s.box.periodic_z = periodic_z;
+  s.position = x;
+  s.orientation.assign(x.size(), Eigen::Quaterniond::Identity());
+  s.aggregate.assign(x.size(), 0);
+  s.bonds = BondList(static_cast<int>(x.size()), 0);
+  return s;
+}
+
+/// n_t random body-frame pins on every sphere (deterministic), bonds by a normal creation pass.
+void add_random_pins_and_bonds(State& s, const Model& m, int n_t, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  s.pins_per_sphere = n_t;
+  s.pins.clear();
+  for (int i = 0; i < s.size() * n_t; ++i) s.pins.push_back(testing::random_direction(rng));
+  s.bonds = BondList(s.size(), n_t);
+  create_bonds(s, m);
+}
+
+void expect_certified_minimum(const MinimizeSummary& r, double tolerance = 1e-10) {
+  EXPECT_EQ(r.termination, Termination::converged) << r.message;
+  EXPECT_LE(r.residual.relative, tolerance) << r.message;
+  EXPECT_TRUE(r.certified) << r.message;
+  EXPECT_EQ(r.negative_modes, 0) << r.message;
+  EXPECT_GE(r.zero_modes, 3) << r.message;
+  EXPECT_GT(r.seconds, 0.0);
+}
+
+TEST(Newton, FreeSphereBetweenWallsIsPressedByBoth) {
+  const Model m = make_model(LoadingModel::piston, BondMode::none);
+  State s = spheres({{1.0, 1.2, 0.5}}, {2.5, 2.5, 0.0}, false);
+  s.has_walls = true;
+  s.walls = {0.0, 1.3};  // touching the bottom, a gap of 0.3 above
+  const double pressure = 0.1 * m.P_o;
+  const DofMap dofs = DofMap::build(s, m);
+  NewtonStatistics stats;
+  const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, pressure), NewtonOptions{}, &stats);
+  expect_certified_minimum(r);
+  // Each wall carries P A through one contact of stiffness k_c (soft region, below the barrier).
+  const double overlap = pressure * s.box.area() / m.k_c;
+  ASSERT_LT(overlap, m.barrier_onset);
+  EXPECT_NEAR(s.walls.height(), 2.0 * m.a - 2.0 * overlap, 1e-10);
+  EXPECT_NEAR(s.position[0].z() - s.walls.bottom, m.a - overlap, 1e-10);
+  EXPECT_EQ(stats.pinned_modes, 3);
+  std::printf("[ newton ] free sphere: %d iterations, %d factorizations, %d analyses, %.2g s\n", r.iterations,
+              stats.factorizations, stats.analyses, r.seconds);
+}
+
+TEST(Newton, TwoBondedSpheresInAFixedBox) {
+  const Model m = make_model(LoadingModel::bulk, BondMode::permanent, BoxMode::fixed);
+  State s = spheres({{1.0, 1.0, 1.0}, {1.6, 1.8, 1.0}}, {4.0, 4.0, 4.0}, true);
+  add_random_pins_and_bonds(s, m, 200, 11);
+  ASSERT_GT(s.bonds.size(), 20);
+  const DofMap dofs = DofMap::build(s, m);
+  ASSERT_EQ(dofs.rotating_spheres(), 2);
+  NewtonStatistics stats;
+  const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, 0.0), NewtonOptions{}, &stats);
+  expect_certified_minimum(r);
+  // The pair floats: its three rigid rotations are exact zero modes the LM shift must absorb.
+  EXPECT_GE(stats.near_zero_modes, 3) << r.message;
+  std::printf("[ newton ] bonded pair (%d bonds): %d iterations, %d factorizations, %.2g s\n", s.bonds.size(),
+              r.iterations, stats.factorizations, r.seconds);
+}
+
+TEST(Newton, TwoBondedSpheresSideBySideUnderThePiston) {
+  const Model m = make_model(LoadingModel::piston, BondMode::permanent);
+  State s = spheres({{1.0, 1.0, 0.5}, {2.0, 1.0, 0.5}}, {3.5, 3.5, 0.0}, false);
+  add_random_pins_and_bonds(s, m, 200, 5);
+  ASSERT_GT(s.bonds.size(), 20);
+  s.has_walls = true;
+  s.walls = {0.0, 1.0};
+  const DofMap dofs = DofMap::build(s, m);
+  const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, 0.2 * m.P_o), NewtonOptions{});
+  expect_certified_minimum(r);
+  std::printf("[ newton ] bonded pair under piston: %d iterations, %.2g s\n", r.iterations, r.seconds);
+}
+
+struct ClusterCase {
+  std::string name;
+  LoadingModel loading;
+  BoxMode box;
+  double p;  // P / P_o
+};
+void PrintTo(const ClusterCase& c, std::ostream* os) { *os << c.name; }
+
+class NewtonRandomCluster : public ::testing::TestWithParam<ClusterCase> {};
+
+TEST_P(NewtonRandomCluster, ConvergesToACertifiedMinimum) {
+  const ClusterCase& c = GetParam();
+  const Model m = make_model(c.loading, BondMode::permanent, c.box);
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    State s = testing::random_cluster(seed, m);
+    const DofMap dofs = DofMap::build(s, m);
+    NewtonStatistics stats;
+    const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, c.p * m.P_o), NewtonOptions{}, &stats);
+    SCOPED_TRACE(c.name + " seed " + std::to_string(seed));
+    expect_certified_minimum(r);
+    std::printf("[ newton ] %s seed %d: %d iterations, %d factorizations (%d not PD), %d analyses, %d rejected, "
+                "%d infeasible, %d zero modes, %.2g s\n",
+                c.name.c_str(), static_cast<int>(seed), r.iterations, stats.factorizations,
+                stats.not_positive_definite, stats.analyses, stats.rejected_steps, stats.infeasible_trials,
+                r.zero_modes, r.seconds);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Loadings, NewtonRandomCluster,
+                         // Only the piston: under slab or bulk loading these six spheres have no
+                         // equilibrium (unbonded spheres leave the column; the box would shrink
+                         // below the cluster's own size), so no solver could converge there.
+                         ::testing::Values(ClusterCase{"piston", LoadingModel::piston, BoxMode::fixed, 0.1},
+                                           ClusterCase{"piston_high", LoadingModel::piston, BoxMode::fixed, 3.0}),
+                         [](const ::testing::TestParamInfo<ClusterCase>& info) { return info.param.name; });
+
+/// Random sequential addition of n non-overlapping spheres in a periodic box of lateral side 3 at
+/// volume fraction phi (tall enough that uniaxial compaction keeps L_z above the 4a the cell list needs).
+State random_gas(int n, double phi, std::uint64_t seed, double a) {
+  const double side = 3.0, height = n * 4.0 / 3.0 * std::numbers::pi * a * a * a / phi / (side * side);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  State s = spheres({}, Eigen::Vector3d(side, side, height), true);
+  while (s.size() < n) {
+    const Eigen::Vector3d x(side * uni(rng), side * uni(rng), height * uni(rng));
+    bool free = true;
+    for (const auto& y : s.position) free = free && s.box.minimum_image(x - y).norm() > 2.0 * a;
+    if (free) s.position.push_back(x);
+  }
+  s.orientation.assign(n, Eigen::Quaterniond::Identity());
+  s.aggregate.assign(n, 0);
+  s.bonds = BondList(n, 0);
+  return s;
+}
+
+TEST(Newton, RandomFrictionlessPackingWithRattlers) {
+  // Seeds 4 and 6 end with a rattler (in one box mode each) on this build; the final packing is
+  // path dependent, so the count is reported rather than required (test_newton_response.cpp has
+  // a rattler by construction).
+  for (std::uint64_t seed : {4u, 6u}) {
+    for (BoxMode box : {BoxMode::iso, BoxMode::z}) {
+      const Model m = make_model(LoadingModel::bulk, BondMode::none, box);
+      State s = random_gas(30, 0.3, seed, m.a);
+      const DofMap dofs = DofMap::build(s, m);
+      NewtonStatistics stats;
+      const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, 0.1 * m.P_o), NewtonOptions{}, &stats);
+      SCOPED_TRACE("seed " + std::to_string(seed) + (box == BoxMode::iso ? " iso" : " z"));
+      expect_certified_minimum(r);
+      // Rattlers carry no contact: their three translations are zero rows of the Hessian.
+      const Evaluation ev = Enthalpy(m, 0.1 * m.P_o).evaluate(s, dofs, Need::hessian);
+      std::vector<int> touching(s.size(), 0);
+      for (const auto& t : ev.triplets)
+        if (t.row() != t.col() && t.row() < 3 * s.size() && t.col() < 3 * s.size()) touching[t.row() / 3] = 1;
+      int rattlers = 0;
+      for (int k : touching) rattlers += k ? 0 : 1;
+      EXPECT_GE(stats.near_zero_modes, 3 * rattlers) << r.message;
+      const double phi = s.size() * 4.0 / 3.0 * std::numbers::pi * std::pow(m.a, 3) / s.box.length.prod();
+      EXPECT_GT(phi, 0.5);
+      std::printf("[ newton ] packing seed %d (box %s): phi %.3f, %d rattlers, %d zero modes, %d iterations, %d "
+                  "factorizations, %d analyses, %.2g s\n",
+                  static_cast<int>(seed), box == BoxMode::iso ? "iso" : "z", phi, rattlers, r.zero_modes,
+                  r.iterations, stats.factorizations, stats.analyses, r.seconds);
+    }
+  }
+}
+
+TEST(Newton, InvalidOptionsNameTheField) {
+  NewtonOptions o;
+  o.max_shift = -1.0;
+  std::string message;
+  EXPECT_FALSE(o.is_valid(&message));
+  EXPECT_NE(message.find("max_shift"), std::string::npos) << message;
+  EXPECT_NE(message.find("-1"), std::string::npos) << message;
+  EXPECT_TRUE(NewtonOptions{}.is_valid(&message)) << message;
+
+  const Model m = make_model(LoadingModel::piston, BondMode::none);
+  State s = spheres({{1.0, 1.0, 0.5}}, {2.5, 2.5, 0.0}, false);
+  s.has_walls = true;
+  s.walls = {0.0, 1.0};
+  const MinimizeSummary r = minimize_newton(s, DofMap::build(s, m), Enthalpy(m, m.P_o), o);
+  EXPECT_EQ(r.termination, Termination::failure);
+  EXPECT_NE(r.message.find("max_shift"), std::string::npos) << r.message;
+}
+
+TEST(Newton, NonFiniteStartFailsNamingTheSphere) {
+  const Model m = make_model(LoadingModel::piston, BondMode::none);
+  State s = spheres({{1.0, 1.0, 0.5}, {2.0, 1.0, 0.5}, {1.5, 2.0, 0.5}}, {3.0, 3.0, 0.0}, false);
+  s.has_walls = true;
+  s.walls = {0.0, 1.0};
+  s.position[2].x() = std::numeric_limits<double>::quiet_NaN();
+  const MinimizeSummary r = minimize_newton(s, DofMap::build(s, m), Enthalpy(m, m.P_o), NewtonOptions{});
+  EXPECT_EQ(r.termination, Termination::failure);
+  EXPECT_NE(r.message.find("sphere 2"), std::string::npos) << r.message;
+}
+
+TEST(Newton, NonFiniteEnergyFailsNamingTheTerm) {
+  const Model m = make_model(LoadingModel::bulk, BondMode::permanent, BoxMode::fixed);
+  State s = spheres({{1.0, 1.0, 1.0}, {2.0, 1.0, 1.0}}, {4.0, 4.0, 4.0}, true);
+  add_random_pins_and_bonds(s, m, 200, 3);
+  ASSERT_GT(s.bonds.size(), 0);
+  const Bond b = s.bonds.bonds()[0];
+  s.pins[static_cast<std::size_t>(b.i) * s.pins_per_sphere + b.p].x() = std::numeric_limits<double>::quiet_NaN();
+  const MinimizeSummary r = minimize_newton(s, DofMap::build(s, m), Enthalpy(m, 0.0), NewtonOptions{});
+  EXPECT_EQ(r.termination, Termination::failure);
+  EXPECT_NE(r.message.find("bond energy"), std::string::npos) << r.message;
+  EXPECT_EQ(r.negative_modes, -1);
+  EXPECT_FALSE(r.certified);
+}
+
+TEST(Newton, InfeasibleStartFailsAndLeavesTheStateAlone) {
+  const Model m = make_model(LoadingModel::piston, BondMode::none);
+  State s = spheres({{1.0, 1.0, 0.5}, {1.0, 1.0 + 2.0 * m.a - 1.5 * m.delta_max, 0.5}}, {3.0, 3.0, 0.0}, false);
+  s.has_walls = true;
+  s.walls = {0.0, 1.0};
+  const State before = s;
+  const MinimizeSummary r = minimize_newton(s, DofMap::build(s, m), Enthalpy(m, m.P_o), NewtonOptions{});
+  EXPECT_EQ(r.termination, Termination::failure);
+  EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;
+  EXPECT_EQ(s.position, before.position);
+}
+
+}  // namespace
+}  // namespace oedo
