@@ -61,3 +61,7 @@ if(OEDO_BUILD_TESTS)
     gtest_discover_tests(test_${room} DISCOVERY_TIMEOUT 60)
   endforeach()
 endif()
+
+# Benchmarks: commands that print tables; never part of the test suite.
+add_executable(bench_compaction bench/bench_compaction.cpp)
+target_link_libraries(bench_compaction PRIVATE oedo_core CLI11::CLI11)
