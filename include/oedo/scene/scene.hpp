@@ -71,7 +71,7 @@ struct Scene {
   struct Solver {
     SolverKind kind = SolverKind::newton;
     double tolerance = 1e-10;    ///< relative residual force (implicit solvers)
-    int max_iterations = 500;    ///< Newton iterations per minimization
+    int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
     int max_passes = 500;        ///< minimize + bond pass cycles per pressure
     double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring

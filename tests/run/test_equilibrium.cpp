@@ -1,0 +1,316 @@
+// Equilibrium at one pressure, end to end through the shared scene builders: the implicit solvers
+// agree with each other on elastic bodies, reach 1e-9 relative residual at every step of a small
+// breakable compaction, and handle zero modes (a free sphere, two bonded spheres, rattlers).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+#include "oedo/build/initial_state.hpp"
+#include "oedo/energy/terms.hpp"
+#include "oedo/run/equilibrate.hpp"
+#include "oedo/run/pressure_protocol.hpp"
+#include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/newton.hpp"
+
+namespace oedo {
+namespace {
+
+Scene scene_with(const std::vector<std::string>& overrides) { return load_scene(std::nullopt, overrides); }
+
+/// b moved rigidly onto a: translated (walls too) so the centroids coincide and turned about z by the
+/// angle that best superposes the lateral positions (orientations turned with it). A lone body between
+/// frictionless walls in a periodic box has four exact zero modes: the three translations and the
+/// rigid rotation about the vertical axis (measured below: the Hessian at either solver's end point
+/// has exactly four eigenvalues below 1e-13, the next is 0.54 k for the tetrahedron and 0.20 k for
+/// the column). Which point of that orbit a solver ends at depends on its path: before this alignment
+/// Newton and L-BFGS differed by 7e-4 (tetrahedron) and 4e-3 (column), after it by 2e-12 and 8e-12.
+State aligned(const State& a, const State& b) {
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (int i = 0; i < a.size(); ++i) {
+    ca += a.position[i];
+    cb += b.position[i];
+  }
+  ca /= a.size();
+  cb /= b.size();
+  double sin_sum = 0.0, cos_sum = 0.0;
+  for (int i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d p = b.position[i] - cb, q = a.position[i] - ca;
+    cos_sum += p.x() * q.x() + p.y() * q.y();
+    sin_sum += p.x() * q.y() - p.y() * q.x();
+  }
+  const Eigen::AngleAxisd turn(std::atan2(sin_sum, cos_sum), Eigen::Vector3d::UnitZ());
+  State out = b;
+  for (int i = 0; i < b.size(); ++i) {
+    out.position[i] = ca + turn * (b.position[i] - cb);
+    out.orientation[i] = Eigen::Quaterniond(turn) * b.orientation[i];
+  }
+  out.walls.bottom += ca.z() - cb.z();
+  out.walls.top += ca.z() - cb.z();
+  return out;
+}
+
+/// b - a in the solvers' tangent dofs (positions, rotation vectors, wall heights).
+Eigen::VectorXd tangent_difference(const State& a, const State& b, const DofMap& dofs) {
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(dofs.size);
+  for (int i = 0; i < a.size(); ++i) {
+    v.segment<3>(dofs.translation[i]) = b.position[i] - a.position[i];
+    if (dofs.rotation[i] >= 0) {
+      const Eigen::AngleAxisd r(b.orientation[i] * a.orientation[i].inverse());
+      v.segment<3>(dofs.rotation[i]) = r.angle() * r.axis();
+    }
+  }
+  if (dofs.wall_bottom >= 0) {
+    v[dofs.wall_bottom] = b.walls.bottom - a.walls.bottom;
+    v[dofs.wall_top] = b.walls.top - a.walls.top;
+  }
+  return v;
+}
+
+/// The Hessian at a reference equilibrium, split into its zero modes and the rest.
+struct Spectrum {
+  Eigen::MatrixXd zero_modes;  ///< orthonormal columns
+  double lowest = 0.0;         ///< smallest eigenvalue above the zero modes
+  double highest = 0.0;
+  /// v with its zero-mode components removed: what the enthalpy (to second order) can see.
+  Eigen::VectorXd visible(const Eigen::VectorXd& v) const { return v - zero_modes * (zero_modes.transpose() * v); }
+};
+
+Spectrum spectrum(const State& s, const DofMap& dofs, const Enthalpy& enthalpy, int zero_modes) {
+  const Evaluation ev = enthalpy.evaluate(s, dofs, Need::hessian);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Eigen::MatrixXd(ev.hessian(dofs.size)));
+  Spectrum out;
+  out.zero_modes = eig.eigenvectors().leftCols(zero_modes);
+  out.lowest = eig.eigenvalues()[zero_modes];
+  out.highest = eig.eigenvalues()[dofs.size - 1];
+  return out;
+}
+
+double gradient_norm(const State& s, const DofMap& dofs, const Enthalpy& enthalpy) {
+  return enthalpy.evaluate(s, dofs, Need::gradient).gradient.norm();
+}
+
+double energy_magnitude(const EnergyParts& e) {
+  return std::abs(e.bonds) + std::abs(e.core) + std::abs(e.walls) + std::abs(e.load);
+}
+
+struct ElasticCase {
+  std::string name;
+  std::vector<std::string> overrides;
+};
+void PrintTo(const ElasticCase& c, std::ostream* os) { *os << c.name; }
+
+class SolversAgree : public ::testing::TestWithParam<ElasticCase> {};
+
+/// Zero modes of a lone body between the pistons: 3 translations + the rotation about z (see aligned).
+constexpr int kLoneBodyZeroModes = 4;
+
+TEST_P(SolversAgree, NewtonAndLbfgsReachTheSameEquilibrium) {
+  Scene scene = scene_with(GetParam().overrides);
+  const Model model = Model::from_scene(scene);
+  State start = build_initial_state(scene, model);
+  // Relax the freshly bonded body first, then compare the response to a load increment from there.
+  scene.solver.kind = SolverKind::newton;
+  ASSERT_TRUE(equilibrate(start, model, 0.05, scene.solver).settled);
+
+  std::vector<State> ends;
+  for (SolverKind kind : {SolverKind::newton, SolverKind::lbfgs}) {
+    State s = start;
+    scene.solver.kind = kind;
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+    EXPECT_TRUE(r.settled) << r.message;
+    EXPECT_LE(r.last.residual.relative, scene.solver.tolerance);
+    // Newton counts the zero modes: the pinned translations and one near-zero eigenvalue (the turn
+    // about z). More would mean a floppy mechanism (e.g. counter-rotating spheres), and then the
+    // minimum would not be unique modulo the rigid motions compared away below.
+    if (kind == SolverKind::newton) {
+      EXPECT_EQ(r.last.zero_modes, kLoneBodyZeroModes) << r.last.message;
+    }
+    ends.push_back(std::move(s));
+  }
+  const DofMap dofs = DofMap::build(ends[0], model);
+  const Enthalpy enthalpy(model, 0.1 * model.P_o);
+  const Spectrum sp = spectrum(ends[0], dofs, enthalpy, kLoneBodyZeroModes);
+  ASSERT_GT(sp.lowest, 0.0);
+
+  // The minimum is unique modulo the rigid motions. Enthalpy: both points lie within |g| / lambda of
+  // it, so they differ from its enthalpy by at most |g|^2 / (2 lambda), < 1e-20 here; what remains is
+  // round-off, a few hundred ulps of the sum of the terms' magnitudes.
+  const Evaluation e0 = enthalpy.evaluate(ends[0], dofs, Need::value);
+  const Evaluation e1 = enthalpy.evaluate(ends[1], dofs, Need::value);
+  const double g0 = gradient_norm(ends[0], dofs, enthalpy), g1 = gradient_norm(ends[1], dofs, enthalpy);
+  EXPECT_LE(std::abs(e0.energy.total() - e1.energy.total()),
+            0.5 * (g0 * g0 + g1 * g1) / sp.lowest +
+                256.0 * std::numeric_limits<double>::epsilon() * energy_magnitude(e0.energy));
+  // Positions modulo the zero modes: after the rigid alignment, the difference the Hessian sees is at
+  // most |g_N| / lambda + |g_L| / lambda (first order; the second-order remainder is of relative size
+  // |dx| / a, negligible at 1e-11), plus the round-off of coordinates of order 1 (1e-14).
+  const Eigen::VectorXd d = sp.visible(tangent_difference(ends[0], aligned(ends[0], ends[1]), dofs));
+  const double bound = (g0 + g1) / sp.lowest + 1e-14;
+  EXPECT_LE(d.norm(), bound) << "lowest nonzero eigenvalue " << sp.lowest;
+  // The load increment did move the body, far beyond that bound: agreement is not trivial.
+  EXPECT_GT(sp.visible(tangent_difference(ends[0], aligned(ends[0], start), dofs)).norm(), 1e6 * bound);
+}
+
+TEST_P(SolversAgree, ExplicitStepperEndsNearTheNewtonEquilibrium) {
+  Scene scene = scene_with(GetParam().overrides);
+  const Model model = Model::from_scene(scene);
+  State start = build_initial_state(scene, model);
+  scene.solver.kind = SolverKind::newton;
+  ASSERT_TRUE(equilibrate(start, model, 0.05, scene.solver).settled);
+  State newton = start, expl = start;
+  ASSERT_TRUE(equilibrate(newton, model, 0.1, scene.solver).settled);
+  const DofMap dofs = DofMap::build(newton, model);
+  const Enthalpy enthalpy(model, 0.1 * model.P_o);
+  const Spectrum sp = spectrum(newton, dofs, enthalpy, kLoneBodyZeroModes);
+  ASSERT_GT(sp.lowest, 0.0);
+
+  // The stepper is gradient descent: its error along the softest mode shrinks by (1 - alpha lambda)
+  // per step, so reaching a stop displacement s from the load response takes ~ ln(...) / (alpha
+  // lambda) steps. With the default stability cap (alpha = 8.8e-4 = 0.3 / lambda_max) and s = 1e-9
+  // the column (lambda = 0.2) needed 46 s. Gradient descent is stable for alpha < 2 / lambda_max; the
+  // rotations move with beta = 2 alpha / (5 a^2) = 1.6 alpha, so alpha = 1 / lambda_max keeps every
+  // dof below that limit (1.6 < 2) and is 3.4 times faster. s = 1e-7 then takes 3e3 (tetrahedron) to
+  // 6e3 (column) steps and leaves the stepper about 1e-3 of the load response away.
+  scene.solver.kind = SolverKind::explicit_stepper;
+  scene.solver.explicit_alpha_max = 1.0 / sp.highest;
+  scene.solver.explicit_stop_displacement = 1e-7;
+  const StepReport r = equilibrate(expl, model, 0.1, scene.solver);
+  ASSERT_TRUE(r.settled) << r.message;
+
+  // Same minimum? The stepper stops on displacements, not forces, so judge its end point by its own
+  // residual: within the quadratic basin of Newton's minimum, the distance the Hessian sees is at most
+  // |g_E| / lambda + |g_N| / lambda (to relative order |dx| / a, the scale on which the springs'
+  // and core's curvatures change), and the enthalpy lies above the minimum by at most |g_E|^2 / (2
+  // lambda). A different minimum would violate both. The stepper saturates the distance bound
+  // (measured 0.97 of it): its error is all along the softest mode, as gradient descent predicts.
+  const double gE = gradient_norm(expl, dofs, enthalpy), gN = gradient_norm(newton, dofs, enthalpy);
+  const Eigen::VectorXd d = sp.visible(tangent_difference(newton, aligned(newton, expl), dofs));
+  const double bound = (gE + gN) / sp.lowest;
+  const double nonlinear = 1.0 + bound / model.a;
+  EXPECT_LE(d.norm(), bound * nonlinear) << "explicit residual " << r.last.residual.relative;
+  const Evaluation en = enthalpy.evaluate(newton, dofs, Need::value);
+  const double excess = enthalpy.evaluate(expl, dofs, Need::value).energy.total() - en.energy.total();
+  const double roundoff = 256.0 * std::numeric_limits<double>::epsilon() * energy_magnitude(en.energy);
+  EXPECT_GE(excess, -roundoff);
+  EXPECT_LE(excess, 0.5 * gE * gE / sp.lowest * nonlinear + roundoff);
+  // And the comparison is not vacuous: the bound is far below the response to the load increment.
+  EXPECT_LT(bound, 1e-2 * sp.visible(tangent_difference(newton, aligned(newton, start), dofs)).norm());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bodies, SolversAgree,
+    ::testing::Values(ElasticCase{"tetrahedron_piston",
+                                  {"initial.kind=tetrahedron", "bonds.mode=permanent", "box.Lx=3.5", "box.Ly=3.5"}},
+                      ElasticCase{"column_piston",
+                                  {"initial.kind=column", "initial.column_layers=4", "bonds.mode=permanent",
+                                   "box.Lx=3.5", "box.Ly=3.5"}}),
+    [](const ::testing::TestParamInfo<ElasticCase>& info) { return info.param.name; });
+
+// Slab loading of a lone body has no stable equilibrium, so it is not among the bodies above. The
+// slab forces are dead loads (+pi a^2 P up on the bottom spheres, down on the top ones, the
+// imbalance spread over all so that the centre of mass height holds). Under a rigid tilt theta about a
+// horizontal axis through the centre of mass the load potential goes as E_load(0) cos theta, and the
+// elastic energy not at all: the compressed, upright body (E_load > 0) is a maximum along both tilts,
+// a saddle. The minimum at fixed membership is the body turned over, stretched (E_load < 0, the tilt
+// eigenvalue then -E_load / (sum (x^2 + z^2) + N) = 0.0064 k, measured 0.0062 and 0.0064). The
+// membership update then swaps the slabs, which poses the same problem again: the passes cycle.
+TEST(SlabLoading, ALoneTetrahedronTurnsOverAndTheSlabsSwap) {
+  Scene scene = scene_with({"initial.kind=tetrahedron", "bonds.mode=permanent", "loading.model=slab"});
+  const Model model = Model::from_scene(scene);
+  State s = build_initial_state(scene, model);
+  s.slab = slab_membership(s, model.a);
+  ASSERT_EQ(s.slab, (SlabMembership{1, 1, 1, 2}));  // base at the bottom, apex (sphere 3) at the top
+  const DofMap dofs = DofMap::build(s, model);
+  const Enthalpy enthalpy(model, 0.05 * model.P_o);
+  const Evaluation before = enthalpy.evaluate(s, dofs, Need::value);
+  EXPECT_GT(before.energy.load, 0.0);
+  const MinimizeSummary m = minimize_newton(s, dofs, enthalpy, NewtonOptions{});
+  ASSERT_EQ(m.termination, Termination::converged) << m.message;
+  EXPECT_TRUE(m.certified) << m.message;
+  EXPECT_LT(enthalpy.evaluate(s, dofs, Need::value).energy.load, 0.0);  // stretched
+  for (int i = 0; i < 3; ++i) EXPECT_LT(s.position[3].z(), s.position[i].z()) << "the apex went below the base";
+  EXPECT_EQ(slab_membership(s, model.a), (SlabMembership{2, 2, 2, 1}));  // the same problem, upside down
+
+  scene.solver.max_passes = 4;
+  State again = build_initial_state(scene, model);
+  const StepReport r = equilibrate(again, model, 0.05, scene.solver);
+  EXPECT_FALSE(r.settled) << r.message;
+}
+
+class ImplicitResidual : public ::testing::TestWithParam<SolverKind> {};
+
+TEST_P(ImplicitResidual, SmallBreakableCompactionReaches1e9EveryStep) {
+  Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
+                            "bonds.fragility=1", "pressure.P_1=0.05", "pressure.ratio=2", "pressure.P_max=6",
+                            "solver.tolerance=1e-10"});
+  scene.solver.kind = GetParam();
+  const Model model = Model::from_scene(scene);
+  State s = build_initial_state(scene, model);
+  int broken = 0;
+  for (double p : pressure_steps(scene.pressure)) {
+    const StepReport r = equilibrate(s, model, p, scene.solver);
+    EXPECT_TRUE(r.settled) << "P/P_o = " << p << ": " << r.message;
+    EXPECT_LE(r.last.residual.relative, 1e-9) << "P/P_o = " << p;
+    broken += r.broken;
+  }
+  EXPECT_GT(broken, 0) << "the protocol should break bonds, else this is not a breakable test";
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, ImplicitResidual, ::testing::Values(SolverKind::newton, SolverKind::lbfgs),
+                         [](const ::testing::TestParamInfo<SolverKind>& info) {
+                           return std::string(info.param == SolverKind::newton ? "newton" : "lbfgs");
+                         });
+
+TEST(ExplicitResidual, IsReportedWhateverItIs) {
+  Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
+                            "bonds.fragility=1", "solver.kind=explicit"});
+  const Model model = Model::from_scene(scene);
+  State s = build_initial_state(scene, model);
+  const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+  EXPECT_TRUE(std::isfinite(r.last.residual.relative));
+  EXPECT_GT(r.last.residual.force_max, 0.0);
+  std::printf("explicit stop rule at P/P_o = 0.1 leaves relative residual %.3g after %d steps\n",
+              r.last.residual.relative, r.iterations);
+}
+
+struct ZeroModeCase {
+  std::string name;
+  std::vector<std::string> overrides;
+};
+void PrintTo(const ZeroModeCase& c, std::ostream* os) { *os << c.name; }
+class ZeroModes : public ::testing::TestWithParam<ZeroModeCase> {};
+
+TEST_P(ZeroModes, BothImplicitSolversConverge) {
+  for (SolverKind kind : {SolverKind::newton, SolverKind::lbfgs}) {
+    Scene scene = scene_with(GetParam().overrides);
+    scene.solver.kind = kind;
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+    EXPECT_TRUE(r.settled) << (kind == SolverKind::newton ? "newton: " : "lbfgs: ") << r.message;
+    EXPECT_LE(r.last.residual.relative, scene.solver.tolerance);
+    if (kind == SolverKind::newton) {
+      EXPECT_TRUE(r.last.certified) << r.last.message;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ZeroModes,
+    ::testing::Values(
+        ZeroModeCase{"single_free_sphere", {"system.N=1", "initial.N_a=1", "bonds.mode=none"}},
+        ZeroModeCase{"two_bonded_spheres", {"initial.kind=two_spheres", "bonds.mode=permanent"}},
+        // A gas at phi = 0.3 compacted to jamming in one minimization: Newton needs 470 to 570 accepted
+        // steps (measured for trust radii 0.02 to 1 and several acceptance rules: one step or a few per
+        // contact that opens or closes on the way), L-BFGS 740; the default cap of 500 steps ends it
+        // at relative residual 8. 2000 leaves a factor 3.5 (tests/solve/test_newton_packing.cpp).
+        ZeroModeCase{"packing_with_rattlers",
+                     {"initial.kind=random", "system.N=60", "initial.phi=0.3", "bonds.mode=none", "box.Lx=4",
+                      "box.Ly=4", "solver.max_iterations=2000"}}),
+    [](const ::testing::TestParamInfo<ZeroModeCase>& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace oedo
