@@ -149,6 +149,12 @@ Eigen::VectorXd marquardt_diagonal(const Eigen::SparseMatrix<double>& h, const E
   return diag;
 }
 
+bool same_pattern(const Eigen::SparseMatrix<double>& a, const Eigen::SparseMatrix<double>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
+  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
+}
+
 /// Copies what apply_step moves. Trials need nothing else, and the pins and bonds of a state
 /// run to megabytes.
 void copy_configuration(const State& from, State& to) {
@@ -187,7 +193,14 @@ class Solver {
     std::vector<char> pinned;
     Eigen::VectorXd len, diag, rhs;
   };
+  struct Trial {
+    bool ok = false, feasible = false;
+    double t = 1.0, rho = 1.0;
+    Evaluation ev;
+  };
   Outcome newton_step();
+  Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
+  Outcome take(Trial&& trial, double length);
   Outcome choose_step(const System& sys, Eigen::VectorXd& p, double& length);
   bool escape_saddle(const Eigen::VectorXd& direction);
   double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
@@ -267,10 +280,10 @@ Solver::Outcome Solver::newton_step() {
   sys.rhs = -ev_.gradient;
   for (int k = 0; k < n_; ++k)
     if (sys.pinned[k]) sys.rhs[k] = 0.0;
-  const double energy = ev_.energy.total();
   // Below this a step cannot move a coordinate by more than a few ulps.
   double coordinate = 1.0;
   for (const auto& x : state_.position) coordinate = std::max(coordinate, x.cwiseAbs().maxCoeff());
+  bool tried_other_side = false;
 
   while (true) {
     if (radius_ < 16.0 * std::numeric_limits<double>::epsilon() * coordinate)
@@ -281,55 +294,104 @@ Solver::Outcome Solver::newton_step() {
     Eigen::VectorXd p;
     double length = 0.0;
     if (const Outcome o = choose_step(sys, p, length); o.done) return o;
-    const double gp = ev_.gradient.dot(p), php = p.dot(sys.h.selfadjointView<Eigen::Upper>() * p);
+    Trial trial;
+    if (const Outcome o = try_direction(sys, p, trial); o.done) return o;
 
-    // Halve until feasible (the hard limit is an open set around the feasible current state), and
-    // a few times more while the ratio is poor: a contact that closes within the step is not in H,
-    // and the step up to it is still good.
-    double t = 1.0, rho = 1.0;
-    int ratio_halvings = 0;
-    bool ok = false;
-    Evaluation tev;
-    std::string error;
-    for (int b = 0; b <= opt_.max_backtracks; ++b, t *= 0.5) {
-      if (!try_step(t * p, Need::value, tev, error)) return {true, Termination::failure, "at a trial step: " + error};
-      if (!tev.feasible) {
-        ++statistics.infeasible_trials;
-        continue;
-      }
-      const double predicted = -(t * gp + 0.5 * t * t * php);
-      const double actual = energy - tev.energy.total();
-      const double noise = opt_.roundoff_energy * (energy_magnitude(ev_.energy) + energy_magnitude(tev.energy));
-      if (predicted > noise) {
-        rho = actual / predicted;
-        ok = rho >= opt_.accept_ratio;
-        if (ok || ratio_halvings++ >= opt_.ratio_backtracks) break;
-        continue;
-      }
-      // The enthalpy cannot resolve this step: judge it by the residual instead.
-      if (!evaluate(trial_, Need::hessian, tev, error))
+    // A contact that opened or closed within the step (the core law is only C1 at delta = 0) makes
+    // the model wrong on the far side of the kink: near a solution where contacts sit at the kink,
+    // each Newton step lands on the other side and is refused, and the radius collapses. Once per
+    // iteration, redo the step from here with the Hessian of the refused trial, whose contact set is
+    // the one the step predicts (a semismooth Newton step: exact for a piecewise quadratic law once
+    // the contact set settles).
+    if (!trial.ok) ++statistics.rejected_steps;
+    if (!trial.ok && !tried_other_side && trial.feasible) {
+      tried_other_side = true;
+      std::string error;
+      if (trial.ev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, trial.ev, error))
         return {true, Termination::failure, "at a trial step: " + error};
-      ok = actual >= -noise && residual(trial_, tev).relative < res_.relative;
-      rho = ok ? 1.0 : 0.0;
-      break;
+      System other;
+      other.h = detail::upper_from_triplets(trial.ev.triplets, n_);
+      if (trial.ev.contacts != ev_.contacts || trial.ev.wall_contacts != ev_.wall_contacts ||
+          !same_pattern(other.h, sys.h)) {
+        // Factor on the union of both patterns, so that sys still fits if this step is refused.
+        const Eigen::SparseMatrix<double> both = other.h + 0.0 * sys.h;
+        if (matrix_.update_pattern(both, group_)) {
+          ++statistics.analyses;
+          if (!factor_.analyze(matrix_.get()))
+            return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
+        }
+        other.pinned = sys.pinned;
+        other.len = sys.len;
+        other.diag = marquardt_diagonal(other.h, other.len, other.pinned, opt_.diagonal_floor,
+                                        model_.k_c > 0.0 ? model_.k_c : model_.k);
+        other.rhs = sys.rhs;
+        Eigen::VectorXd q;
+        double q_length = 0.0;
+        const double mu = mu_;
+        if (const Outcome o = choose_step(other, q, q_length); o.done) return o;
+        Trial retry;
+        if (const Outcome o = try_direction(other, q, retry); o.done) return o;
+        if (retry.ok) {
+          ++statistics.other_side_steps;
+          return take(std::move(retry), q_length);
+        }
+        mu_ = mu;
+      }
     }
-    const double taken = t * length;
-    if (ok) {
-      if (tev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, tev, error))
-        return {true, Termination::failure, "at an accepted step: " + error};
-      accept(std::move(tev));
-      // After a step shortened by halving the radius stays: the step met a contact or the hard
-      // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
-      // sediments). "Used the radius" means at least half of it, as choose_step aims.
-      if (t == 1.0 && rho > 0.75 && length >= 0.5 * radius_)
-        radius_ = std::min(3.0 * radius_, opt_.max_step);
-      else if (t == 1.0 && rho < 0.25)
-        radius_ = 0.25 * taken;
-      return {};
-    }
-    ++statistics.rejected_steps;
-    radius_ = 0.25 * std::min(radius_, taken);
+    if (trial.ok) return take(std::move(trial), length);
+    radius_ = 0.25 * std::min(radius_, trial.t * length);
   }
+}
+
+Solver::Outcome Solver::try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out) {
+  const double energy = ev_.energy.total();
+  const double gp = ev_.gradient.dot(p), php = p.dot(sys.h.selfadjointView<Eigen::Upper>() * p);
+  // Halve until feasible (the hard limit is an open set around the feasible current state), and
+  // a few times more while the ratio is poor: a contact that closes within the step is not in H,
+  // and the step up to it is still good.
+  out = Trial{};
+  int ratio_halvings = 0;
+  std::string error;
+  for (int b = 0; b <= opt_.max_backtracks; ++b, out.t *= 0.5) {
+    const double t = out.t;
+    if (!try_step(t * p, Need::value, out.ev, error)) return {true, Termination::failure, "at a trial step: " + error};
+    if (!out.ev.feasible) {
+      ++statistics.infeasible_trials;
+      continue;
+    }
+    out.feasible = true;
+    const double predicted = -(t * gp + 0.5 * t * t * php);
+    const double actual = energy - out.ev.energy.total();
+    const double noise = opt_.roundoff_energy * (energy_magnitude(ev_.energy) + energy_magnitude(out.ev.energy));
+    if (predicted > noise) {
+      out.rho = actual / predicted;
+      out.ok = out.rho >= opt_.accept_ratio;
+      if (out.ok || ratio_halvings++ >= opt_.ratio_backtracks) break;
+      continue;
+    }
+    // The enthalpy cannot resolve this step: judge it by the residual instead.
+    if (!evaluate(trial_, Need::hessian, out.ev, error))
+      return {true, Termination::failure, "at a trial step: " + error};
+    out.ok = actual >= -noise && residual(trial_, out.ev).relative < res_.relative;
+    out.rho = out.ok ? 1.0 : 0.0;
+    break;
+  }
+  return {};
+}
+
+Solver::Outcome Solver::take(Trial&& trial, double length) {
+  std::string error;
+  if (trial.ev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, trial.ev, error))
+    return {true, Termination::failure, "at an accepted step: " + error};
+  accept(std::move(trial.ev));
+  // After a step shortened by halving the radius stays: the step met a contact or the hard
+  // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
+  // sediments). "Used the radius" means at least half of it, as choose_step aims.
+  if (trial.t == 1.0 && trial.rho > 0.75 && length >= 0.5 * radius_)
+    radius_ = std::min(3.0 * radius_, opt_.max_step);
+  else if (trial.t == 1.0 && trial.rho < 0.25)
+    radius_ = 0.25 * trial.t * length;
+  return {};
 }
 
 Solver::Outcome Solver::choose_step(const System& sys, Eigen::VectorXd& p, double& length) {

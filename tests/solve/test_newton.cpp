@@ -139,6 +139,21 @@ INSTANTIATE_TEST_SUITE_P(Loadings, NewtonRandomCluster,
                                            ClusterCase{"piston_high", LoadingModel::piston, BoxMode::fixed, 3.0}),
                          [](const ::testing::TestParamInfo<ClusterCase>& info) { return info.param.name; });
 
+TEST(Newton, ContactAtTheKinkDoesNotStallTheTrustRegion) {
+  // Regression: this cluster's minimum has pair contacts at delta ~ 0, where the core law is only
+  // C1. Each Newton step from one side of the kink landed on the other, was refused by the
+  // residual test (energy differences at round-off) and the trust radius collapsed to 1e-14 at a
+  // relative residual ~ 5e-7. Retrying with the refused trial's Hessian steps across the kink.
+  const Model m = make_model(LoadingModel::piston, BondMode::permanent, BoxMode::fixed);
+  State s = testing::random_cluster(12, m);
+  const DofMap dofs = DofMap::build(s, m);
+  NewtonStatistics stats;
+  const MinimizeSummary r = minimize_newton(s, dofs, Enthalpy(m, 0.1 * m.P_o), NewtonOptions{}, &stats);
+  expect_certified_minimum(r);
+  std::printf("[ newton ] cluster at the kink: %d iterations, %d other-side steps, %d rejected\n", r.iterations,
+              stats.other_side_steps, stats.rejected_steps);
+}
+
 /// Random sequential addition of n non-overlapping spheres in a periodic box of lateral side 3 at
 /// volume fraction phi (tall enough that uniaxial compaction keeps L_z above the 4a the cell list needs).
 State random_gas(int n, double phi, std::uint64_t seed, double a) {

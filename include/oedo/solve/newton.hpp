@@ -85,6 +85,7 @@ struct NewtonStatistics {
   int rejected_steps = 0;      ///< trials refused by the ratio / residual test
   int infeasible_trials = 0;   ///< trials past the hard limit, halved instead
   int saddle_escapes = 0;      ///< negative-curvature steps taken from converged saddles
+  int other_side_steps = 0;    ///< steps accepted with the Hessian of a refused trial (a contact kink)
   int pinned_modes = 0;        ///< global translations pinned (3 for N >= 1)
   int near_zero_modes = -1;    ///< final Hessian eigenvalues within +-certify_shift (pinned aside)
   double final_shift = 0.0;    ///< mu at the end
