@@ -39,7 +39,7 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
   for (std::size_t n = 0; n < order.size(); ++n) {
     const Bond& bond = bonds[order[n]];
     PairGeometry geo;
-    geo.c = state.box.minimum_image(state.position[bond.j] - state.position[bond.i]);
+    geo.c = state.separation(bond);
     geo.s_i = state.pin_offset(bond.i, bond.p, model.a);
     geo.s_j = state.pin_offset(bond.j, bond.q, model.a);
     geo.rotations = true;

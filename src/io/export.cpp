@@ -31,12 +31,10 @@ void write_vtk(const std::filesystem::path& path, const State& state, double a) 
   s += "DATASET POLYDATA\n";
   s += fmt::format("POINTS {} double\n", n + 2 * m);
   for (const auto& x : state.position) s += fmt::format("{:.17g} {:.17g} {:.17g}\n", x.x(), x.y(), x.z());
-  // A bond across a periodic face is drawn to the image of j next to i.
+  // A bond across a periodic face is drawn to the image of j it holds.
   for (const Bond& b : state.bonds.bonds()) {
     const Eigen::Vector3d pi = state.position[b.i] + state.pin_offset(b.i, b.p, a);
-    const Eigen::Vector3d pj = state.position[b.i] +
-                               state.box.minimum_image(state.position[b.j] - state.position[b.i]) +
-                               state.pin_offset(b.j, b.q, a);
+    const Eigen::Vector3d pj = state.position[b.i] + state.separation(b) + state.pin_offset(b.j, b.q, a);
     s += fmt::format("{:.17g} {:.17g} {:.17g}\n{:.17g} {:.17g} {:.17g}\n", pi.x(), pi.y(), pi.z(), pj.x(), pj.y(),
                      pj.z());
   }

@@ -242,6 +242,11 @@ void OutputFile::write_snapshot(int k, const State& state,
   for (const Bond& b : state.bonds.bonds()) bonds.insert(bonds.end(), {b.i, b.p, b.j, b.q});
   h5::write_dataset(w, f, name + "/bonds", H5T_STD_I32LE, H5T_NATIVE_INT,
                     {state.bonds.bonds().size(), 4}, bonds.data());
+  std::vector<int> images;
+  images.reserve(3 * state.bonds.bonds().size());
+  for (const Bond& b : state.bonds.bonds()) images.insert(images.end(), b.image.begin(), b.image.end());
+  h5::write_dataset(w, f, name + "/bond_image", H5T_STD_I32LE, H5T_NATIVE_INT,
+                    {state.bonds.bonds().size(), 3}, images.data());
 
   // Readers expect one aggregate label per sphere; a state without labels gets -1.
   const std::vector<int> aggregate =

@@ -1,6 +1,7 @@
 // Readers of the oedo HDF5 layout and the checks that a file is one. Every shape, type and index
 // is checked before use, so a damaged or foreign file fails with InputError naming the path and
 // the object, never with a crash or a silently wrong State.
+#include <cmath>
 #include <algorithm>
 #include <array>
 #include <climits>
@@ -91,13 +92,18 @@ std::vector<Eigen::Vector3d> to_vectors(const std::vector<double>& flat) {
   return out;
 }
 
+/// Needs the state's positions and box: a file without `bond_image` gets the minimum image.
 BondList read_bonds(const h5::Where& w, hid_t file, const std::string& group,
-                    const layout::Extents& e) {
+                    const layout::Extents& e, const State& state) {
   const std::string name = group + "/bonds";
   const std::vector<int> flat = h5::read_dataset<int>(w, file, name, {-1, 4}, nullptr);
+  const long long rows = static_cast<long long>(flat.size() / 4);
+  std::vector<int> images;
+  if (h5::link_exists(file, group + "/bond_image"))
+    images = h5::read_dataset<int>(w, file, group + "/bond_image", {rows, 3}, nullptr);
   BondList bonds(e.spheres, e.pins_per_sphere);
   for (std::size_t n = 0; n < flat.size() / 4; ++n) {
-    const Bond b{flat[4 * n], flat[4 * n + 1], flat[4 * n + 2], flat[4 * n + 3]};
+    Bond b{flat[4 * n], flat[4 * n + 1], flat[4 * n + 2], flat[4 * n + 3]};
     const auto sphere_ok = [&](int s) { return s >= 0 && s < e.spheres; };
     const auto pin_ok = [&](int p) { return p >= 0 && p < e.pins_per_sphere; };
     if (!sphere_ok(b.i) || !sphere_ok(b.j) || !pin_ok(b.p) || !pin_ok(b.q) || b.i == b.j ||
@@ -105,6 +111,14 @@ BondList read_bonds(const h5::Where& w, hid_t file, const std::string& group,
       w.fail("row " + std::to_string(n) + " of " + name + " is not a valid bond (" +
              std::to_string(b.i) + ", " + std::to_string(b.p) + ", " + std::to_string(b.j) + ", " +
              std::to_string(b.q) + ")");
+    if (!images.empty()) {
+      b.image = {images[3 * n], images[3 * n + 1], images[3 * n + 2]};
+    } else {
+      const Eigen::Vector3d raw = state.position[b.j] - state.position[b.i];
+      const Eigen::Vector3d d = state.box.minimum_image(raw);
+      for (int c = 0; c < 3; ++c)
+        if (state.box.periodic(c)) b.image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / state.box.length[c]));
+    }
     bonds.add(b);
   }
   return bonds;
@@ -156,12 +170,12 @@ State read_snapshot(const std::filesystem::path& path, int k) {
   state.aggregate = h5::read_dataset<int>(w, f, group_name + "/aggregate", {n}, nullptr);
   if (h5::link_exists(f, group_name + "/slab"))
     state.slab = h5::read_dataset<signed char>(w, f, group_name + "/slab", {n}, nullptr);
-  state.bonds = read_bonds(w, f, group_name, e);
 
   const hid_t g = group.get();
   const std::vector<double> box = h5::read_doubles_attribute(w, g, group_name, "box", 3);
   state.box.length = Eigen::Vector3d(box[0], box[1], box[2]);
   state.box.periodic_z = h5::read_int_attribute(w, g, group_name, "periodic_z") != 0;
+  state.bonds = read_bonds(w, f, group_name, e, state);
   state.has_walls = h5::read_int_attribute(w, g, group_name, "has_walls") != 0;
   state.walls.bottom = h5::read_double_attribute(w, g, group_name, "wall_bottom");
   state.walls.top = h5::read_double_attribute(w, g, group_name, "wall_top");

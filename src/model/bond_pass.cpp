@@ -3,6 +3,7 @@
 #include "oedo/model/bond_pass.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <tuple>
 
@@ -11,8 +12,7 @@
 namespace oedo {
 
 double bond_length(const State& state, const Bond& b, double a) {
-  const Eigen::Vector3d d = state.box.minimum_image(state.position[b.j] - state.position[b.i]) +
-                            state.pin_offset(b.j, b.q, a) - state.pin_offset(b.i, b.p, a);
+  const Eigen::Vector3d d = state.separation(b) + state.pin_offset(b.j, b.q, a) - state.pin_offset(b.i, b.p, a);
   return d.norm();
 }
 
@@ -74,6 +74,11 @@ BondPassReport create_bonds(State& state, const Model& model) {
   cells.for_each_pair([&](int i, int j, const Eigen::Vector3d& d) {
     near_i.clear();
     near_j.clear();
+    // Which periodic image of j the cell list found: the bond keeps it for life.
+    std::array<int, 3> image{0, 0, 0};
+    const Eigen::Vector3d raw = state.position[j] - state.position[i];
+    for (int c = 0; c < 3; ++c)
+      if (state.box.periodic(c)) image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / state.box.length[c]));
     for (int p = 0; p < n_t; ++p) {
       if (state.bonds.pin_free(i, p) && (offset[std::size_t(i) * n_t + p] - d).squaredNorm() < reach2)
         near_i.push_back(p);
@@ -83,7 +88,7 @@ BondPassReport create_bonds(State& state, const Model& model) {
     for (int p : near_i)
       for (int q : near_j) {
         const double l2 = (d + offset[std::size_t(j) * n_t + q] - offset[std::size_t(i) * n_t + p]).squaredNorm();
-        if (l2 < l_a2) candidates.push_back({std::sqrt(l2), Bond{i, p, j, q}});
+        if (l2 < l_a2) candidates.push_back({std::sqrt(l2), Bond{i, p, j, q, image}});
       }
   });
 

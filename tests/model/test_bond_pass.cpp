@@ -72,8 +72,13 @@ TEST(BondPass, NoPinHoldsTwoBondsAndSearchEqualsAllPinPairs) {
       for (int j = i + 1; j < s.size(); ++j)
         for (int p = 0; p < s.pins_per_sphere; ++p)
           for (int q = 0; q < s.pins_per_sphere; ++q) {
-            const double l = bond_length(s, Bond{i, p, j, q}, m.a);
-            if (l < m.l_a) all.push_back({l, {i, p, j, q}});
+            // The reference bond holds the minimum image of j, as a bond made here must.
+            Bond b{i, p, j, q};
+            const Eigen::Vector3d raw = s.position[j] - s.position[i], d = s.box.minimum_image(raw);
+            for (int c = 0; c < 3; ++c)
+              if (s.box.periodic(c)) b.image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / s.box.length[c]));
+            const double l = bond_length(s, b, m.a);
+            if (l < m.l_a) all.push_back({l, b});
           }
     std::sort(all.begin(), all.end(), [](const C& x, const C& y) { return x.l < y.l; });
     BondList reference(s.size(), s.pins_per_sphere);
@@ -143,6 +148,33 @@ TEST(BondPass, IsDeterministic) {
   create_bonds(a, m);
   create_bonds(b, m);
   EXPECT_EQ(a.bonds.bonds(), b.bonds.bonds());
+}
+
+}  // namespace
+}  // namespace oedo
+
+namespace oedo {
+namespace {
+
+TEST(BondImage, ABondStretchedPastHalfTheBoxKeepsItsPartner) {
+  // Sphere 1 sits just across the periodic x face from sphere 0; the bond made there must keep
+  // that image while sphere 1 moves away past L/2, where the minimum image would flip.
+  Scene scene;
+  scene.bonds.mode = BondMode::permanent;
+  const Model m = Model::from_scene(scene);
+  State s = two_spheres(0.0, {Eigen::Vector3d(-1, 0, 0)}, {Eigen::Vector3d(1, 0, 0)});
+  s.position[0] = {0.2, 5, 1};
+  s.position[1] = {0.2 - 1.0 + s.box.length.x(), 5, 1};  // touching through the face
+  ASSERT_EQ(create_bonds(s, m).created, 1);
+  EXPECT_EQ(s.bonds.bonds()[0].image, (std::array<int, 3>{-1, 0, 0}));
+  double previous = bond_length(s, s.bonds.bonds()[0], m.a);
+  for (int step = 0; step < 80; ++step) {
+    s.position[1].x() -= 0.1;  // moving away from sphere 0 through its image
+    const double l = bond_length(s, s.bonds.bonds()[0], m.a);
+    EXPECT_NEAR(l - previous, 0.1, 1e-9) << "step " << step;
+    previous = l;
+  }
+  EXPECT_GT(previous, 0.5 * s.box.length.x());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #pragma once
 // Bond topology: which pin of which sphere is tied to which, with each pin holding at most one.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -8,6 +9,9 @@ namespace oedo {
 struct Bond {
   int i, p;  ///< sphere i, pin p (index into that sphere's pins)
   int j, q;  ///< sphere j, pin q
+  /// The periodic image of j the bond holds: its partner sits at x_j + image * L. Fixed at creation
+  /// (positions are never wrapped), so a bond stretched past half a box never jumps to another image.
+  std::array<int, 3> image{0, 0, 0};
   friend bool operator==(const Bond&, const Bond&) = default;
 };
 

@@ -38,6 +38,13 @@ struct State {
   const Eigen::Vector3d& pin(int sphere, int p) const {
     return pins[static_cast<std::size_t>(sphere) * pins_per_sphere + p];
   }
+  /// Centre separation of a bond's partners, x_j + image L - x_i.
+  Eigen::Vector3d separation(const Bond& b) const {
+    Eigen::Vector3d d = position[b.j] - position[b.i];
+    for (int c = 0; c < 3; ++c)
+      if (box.periodic(c)) d[c] += b.image[c] * box.length[c];
+    return d;
+  }
   /// Pin offset from the sphere centre in the world frame, a R u.
   Eigen::Vector3d pin_offset(int sphere, int p, double a) const {
     return a * (orientation[sphere] * pin(sphere, p));
