@@ -127,7 +127,8 @@ void run(const RunOptions& opt) {
     file->write_snapshot(k + 1, state, {{"pressure", pressures[k]}, {"step", double(k)}, {"phi", report.observed.phi}});
     file->checkpoint();
     if (!opt.quiet) print_row(report);
-    if (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after)) {
+    const bool more = k + 1 < static_cast<int>(pressures.size());
+    if (more && (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after))) {
       file->commit();
       std::printf("# stopped after step %d of %zu; continue with: oedo run --resume %s\n", k + 1, pressures.size(),
                   path.c_str());
