@@ -114,10 +114,7 @@ BondList read_bonds(const h5::Where& w, hid_t file, const std::string& group,
     if (!images.empty()) {
       b.image = {images[3 * n], images[3 * n + 1], images[3 * n + 2]};
     } else {
-      const Eigen::Vector3d raw = state.position[b.j] - state.position[b.i];
-      const Eigen::Vector3d d = state.box.minimum_image(raw);
-      for (int c = 0; c < 3; ++c)
-        if (state.box.periodic(c)) b.image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / state.box.length[c]));
+      b.image = state.box.image_of(state.position[b.j] - state.position[b.i]);
     }
     bonds.add(b);
   }

@@ -74,11 +74,8 @@ BondPassReport create_bonds(State& state, const Model& model) {
   cells.for_each_pair([&](int i, int j, const Eigen::Vector3d& d) {
     near_i.clear();
     near_j.clear();
-    // Which periodic image of j the cell list found: the bond keeps it for life.
-    std::array<int, 3> image{0, 0, 0};
-    const Eigen::Vector3d raw = state.position[j] - state.position[i];
-    for (int c = 0; c < 3; ++c)
-      if (state.box.periodic(c)) image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / state.box.length[c]));
+    // The cell list pairs minimum images: the bond keeps that image of j for life.
+    const std::array<int, 3> image = state.box.image_of(state.position[j] - state.position[i]);
     for (int p = 0; p < n_t; ++p) {
       if (state.bonds.pin_free(i, p) && (offset[std::size_t(i) * n_t + p] - d).squaredNorm() < reach2)
         near_i.push_back(p);

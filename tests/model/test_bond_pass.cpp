@@ -73,10 +73,7 @@ TEST(BondPass, NoPinHoldsTwoBondsAndSearchEqualsAllPinPairs) {
         for (int p = 0; p < s.pins_per_sphere; ++p)
           for (int q = 0; q < s.pins_per_sphere; ++q) {
             // The reference bond holds the minimum image of j, as a bond made here must.
-            Bond b{i, p, j, q};
-            const Eigen::Vector3d raw = s.position[j] - s.position[i], d = s.box.minimum_image(raw);
-            for (int c = 0; c < 3; ++c)
-              if (s.box.periodic(c)) b.image[c] = static_cast<int>(std::lround((d[c] - raw[c]) / s.box.length[c]));
+            Bond b{i, p, j, q, s.box.image_of(s.position[j] - s.position[i])};
             const double l = bond_length(s, b, m.a);
             if (l < m.l_a) all.push_back({l, b});
           }

@@ -1,6 +1,8 @@
 #pragma once
 // The simulation cell: periodic in x and y always, in z only for the bulk model.
 #include <Eigen/Core>
+#include <array>
+#include <cmath>
 
 namespace oedo {
 
@@ -15,6 +17,14 @@ struct PeriodicBox {
     for (int c = 0; c < 3; ++c)
       if (periodic(c)) d[c] -= length[c] * std::nearbyint(d[c] / length[c]);
     return d;
+  }
+
+  /// The image shift n with d + n L the minimum image of d (what a new bond holds for life).
+  std::array<int, 3> image_of(const Eigen::Vector3d& d) const {
+    std::array<int, 3> n{0, 0, 0};
+    for (int c = 0; c < 3; ++c)
+      if (periodic(c)) n[c] = -static_cast<int>(std::nearbyint(d[c] / length[c]));
+    return n;
   }
 
   /// A position folded into the primary cell [0, L) along periodic axes.
