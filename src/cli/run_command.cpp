@@ -80,10 +80,8 @@ void run(const RunOptions& opt) {
     first_step = file->step_count();
     state = read_snapshot(path, -1);
   } else {
-    std::vector<std::string> overrides = opt.input.overrides;
-    if (!opt.solver.empty()) overrides.push_back("solver.kind=" + opt.solver);
-    scene = load_scene(opt.input.file.empty() ? std::nullopt : std::optional<std::filesystem::path>(opt.input.file),
-                       overrides);
+    scene = opt.input.load(opt.solver.empty() ? std::vector<std::string>{}
+                                              : std::vector<std::string>{"solver.kind=" + opt.solver});
     const Model model = Model::from_scene(scene);
     state = build_initial_state(scene, model);
     if (model.loading == LoadingModel::slab) state.slab = slab_membership(state, model.a);

@@ -19,8 +19,11 @@ struct SceneInput {
     cmd.add_option("--set", overrides, "override a scene key, e.g. --set bonds.fragility=4 (repeatable)")
         ->type_name("KEY=VALUE");
   }
-  Scene load() const {
-    return load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), overrides);
+  /// The scene file (if any), then --set, then `extra` (options that stand for scene keys).
+  Scene load(const std::vector<std::string>& extra = {}) const {
+    std::vector<std::string> all = overrides;
+    all.insert(all.end(), extra.begin(), extra.end());
+    return load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), all);
   }
 };
 
