@@ -5,7 +5,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
+#include <vector>
+#include <fstream>
+#include <sstream>
 #include <string>
+
+#include <hdf5.h>
 
 #include "oedo/io/output_file.hpp"
 
@@ -14,9 +20,35 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int oedo(const std::string& args) {
-  const int raw = std::system((std::string(OEDO_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
+int oedo(const std::string& args, const std::string& stderr_path = "/dev/null") {
+  const int raw = std::system((std::string(OEDO_BINARY) + " " + args + " > /dev/null 2> " + stderr_path).c_str());
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Overwrites one coordinate of a stored snapshot in place, as a corrupted disk or a bad script would.
+void poke_position(const fs::path& file, int snapshot, int sphere, int axis, double value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const std::string name = "/snapshots/" + std::to_string(snapshot) + "/position";
+  const hid_t d = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  ASSERT_GE(d, 0) << name;
+  const hid_t space = H5Dget_space(d);
+  hsize_t dims[2];
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  std::vector<double> x(dims[0] * dims[1]);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
+  x[sphere * 3 + axis] = value;
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, x.data());
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
 }
 
 // A small breakable sediment: two aggregates of 8, a short protocol that breaks and makes bonds.
@@ -78,6 +110,31 @@ TEST_F(Run, ResumeRefusesSceneOverrides) {
   const fs::path a = dir_ / "a.h5";
   ASSERT_EQ(oedo("run " + kScene + " --stop-after 1 -o " + a.string()), 0);
   EXPECT_EQ(oedo("run --resume " + a.string() + " --set bonds.fragility=3"), 2);
+}
+
+// NaN enters the run through the state it resumes from; the run must stop at the first step,
+// say which sphere holds it, exit non-zero, and leave the file with the steps written before.
+TEST_F(Run, NonFiniteStateStopsTheRunNamingTheSphereAndKeepsTheFile) {
+  const fs::path a = dir_ / "a.h5", err = dir_ / "stderr.txt";
+  ASSERT_EQ(oedo("run " + kScene + " --stop-after 2 -o " + a.string()), 0);
+  ASSERT_EQ(snapshot_count(a), 3);
+  poke_position(a, 2, 5, 0, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_EQ(oedo("run --resume " + a.string(), err.string()), 1);
+  const std::string message = slurp(err);
+  EXPECT_NE(message.find("sphere 5"), std::string::npos) << message;
+  EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
+  EXPECT_EQ(read_steps(a).at("pressure").size(), 2u) << "the steps before the NaN must stay in the file";
+  EXPECT_EQ(snapshot_count(a), 3);
+  EXPECT_FALSE(fs::exists(a.string() + ".partial"));
+}
+
+TEST_F(Run, InfinitePositionIsNamedToo) {
+  const fs::path a = dir_ / "a.h5", err = dir_ / "stderr.txt";
+  ASSERT_EQ(oedo("run " + kScene + " --stop-after 1 -o " + a.string()), 0);
+  poke_position(a, 1, 0, 2, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(oedo("run --resume " + a.string(), err.string()), 1);
+  EXPECT_NE(slurp(err).find("sphere 0"), std::string::npos) << slurp(err);
+  EXPECT_EQ(read_steps(a).at("pressure").size(), 1u);
 }
 
 }  // namespace
