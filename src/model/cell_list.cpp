@@ -55,29 +55,35 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < positions.size(); ++i) sorted_[fill[cell[i]]++] = static_cast<int>(i);
 
-  neighbours_.resize(n_cells_);
-  for (int gz = 0; gz < n[2]; ++gz)
-    for (int gy = 0; gy < n[1]; ++gy)
-      for (int gx = 0; gx < n[0]; ++gx) {
-        auto& list = neighbours_[(gz * n[1] + gy) * n[0] + gx];
-        const std::array<int, 3> g{gx, gy, gz};
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              std::array<int, 3> h{g[0] + dx, g[1] + dy, g[2] + dz};
-              bool inside = true;
-              for (int c = 0; c < 3; ++c) {
-                if (box.periodic(c))
-                  h[c] = (h[c] % n[c] + n[c]) % n[c];
-                else if (h[c] < 0 || h[c] >= n[c])
-                  inside = false;
-              }
-              if (inside) list.push_back((h[2] * n[1] + h[1]) * n[0] + h[0]);
-            }
-        // Few cells along a periodic axis make offsets alias one cell: keep each once.
-        std::sort(list.begin(), list.end());
-        list.erase(std::unique(list.begin(), list.end()), list.end());
-      }
+  // Neighbour lists for the occupied cells only: a dilute sediment has far more cells than spheres.
+  neighbours_.clear();
+  neighbour_start_.assign(1, 0);
+  occupied_.clear();
+  for (int cell_index = 0; cell_index < n_cells_; ++cell_index) {
+    if (start_[cell_index] == start_[cell_index + 1]) continue;
+    occupied_.push_back(cell_index);
+    const std::array<int, 3> g{cell_index % n[0], (cell_index / n[0]) % n[1], cell_index / (n[0] * n[1])};
+    std::array<int, 27> list{};
+    int count = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          std::array<int, 3> h{g[0] + dx, g[1] + dy, g[2] + dz};
+          bool inside = true;
+          for (int c = 0; c < 3; ++c) {
+            if (box.periodic(c))
+              h[c] = (h[c] % n[c] + n[c]) % n[c];
+            else if (h[c] < 0 || h[c] >= n[c])
+              inside = false;
+          }
+          if (inside) list[count++] = (h[2] * n[1] + h[1]) * n[0] + h[0];
+        }
+    // Few cells along a periodic axis make offsets alias one cell: keep each once.
+    std::sort(list.begin(), list.begin() + count);
+    const int distinct = static_cast<int>(std::unique(list.begin(), list.begin() + count) - list.begin());
+    neighbours_.insert(neighbours_.end(), list.begin(), list.begin() + distinct);
+    neighbour_start_.push_back(static_cast<int>(neighbours_.size()));
+  }
 }
 
 std::vector<std::pair<int, int>> CellList::sorted_pairs() const {

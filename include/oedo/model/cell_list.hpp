@@ -18,8 +18,10 @@ class CellList {
   template <class F>
   void for_each_pair(F&& f) const {
     const double cut2 = cutoff_ * cutoff_;
-    for (int c = 0; c < n_cells_; ++c) {
-      for (int nb : neighbours_[c]) {
+    for (std::size_t o = 0; o < occupied_.size(); ++o) {
+      const int c = occupied_[o];
+      for (int k = neighbour_start_[o]; k < neighbour_start_[o + 1]; ++k) {
+        const int nb = neighbours_[k];
         if (nb < c) continue;
         for (int a = start_[c]; a < start_[c + 1]; ++a) {
           const int i = sorted_[a];
@@ -48,7 +50,11 @@ class CellList {
   int n_cells_ = 0;
   std::vector<int> start_;                    ///< first sorted index of each cell, size n_cells + 1
   std::vector<int> sorted_;                   ///< sphere indices grouped by cell
-  std::vector<std::vector<int>> neighbours_;  ///< distinct neighbour cells (self included)
+  std::vector<int> occupied_;                 ///< cells holding a sphere, ascending
+  /// Distinct neighbour cells (self included) of the o-th occupied cell: neighbours_[neighbour_start_[o]
+  /// ... neighbour_start_[o + 1]). Flat, and only for occupied cells: it is rebuilt at every evaluation.
+  std::vector<int> neighbours_;
+  std::vector<int> neighbour_start_;
 };
 
 }  // namespace oedo
