@@ -65,3 +65,8 @@ endif()
 # Benchmarks: commands that print tables; never part of the test suite.
 add_executable(bench_compaction bench/bench_compaction.cpp)
 target_link_libraries(bench_compaction PRIVATE oedo_core CLI11::CLI11)
+# The kernel benchmark times the Newton solver's private CHOLMOD wrapper too.
+add_executable(bench_kernels bench/bench_kernels.cpp)
+target_include_directories(bench_kernels PRIVATE src)
+target_link_libraries(bench_kernels PRIVATE oedo_core CLI11::CLI11)
+

@@ -1,6 +1,7 @@
 // Benchmark of the README's main job: for each solver, the whole pressure protocol of a scene,
 // repeated; prints the median time per pressure step and in total, and the worst relative residual
-// reached. Solvers run one after the other in the same process so that ratios are side by side.
+// reached, the first step apart (the fresh sediment's collapse), and the peak memory of the process.
+// Solvers run one after the other in the same process so that ratios are side by side.
 //   bench_compaction [SCENE] [--set k=v ...] [--solvers newton,lbfgs,explicit] [--repeat 3]
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -8,6 +9,8 @@
 #include <cstdio>
 #include <ctime>
 #include <sstream>
+
+#include <sys/resource.h>
 
 #include "oedo/build/initial_state.hpp"
 #include "oedo/run/equilibrate.hpp"
@@ -24,8 +27,17 @@ double median(std::vector<double> v) {
 
 struct Outcome {
   double cpu = 0.0, wall = 0.0, worst_residual = 0.0, final_phi = 0.0;
+  double first_step_cpu = 0.0;  ///< the fresh sediment's first equilibrium, usually the costliest
+  std::vector<double> later_step_cpu;
   int steps = 0, unsettled = 0;
 };
+
+/// Peak resident memory of this process so far [MB].
+double peak_memory_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // kilobytes on Linux
+}
 
 Outcome compact(const oedo::Scene& scene) {
   const oedo::Model model = oedo::Model::from_scene(scene);
@@ -35,6 +47,10 @@ Outcome compact(const oedo::Scene& scene) {
   const double cpu0 = double(std::clock()) / CLOCKS_PER_SEC;
   for (double p : oedo::pressure_steps(scene.pressure)) {
     const oedo::StepReport r = oedo::equilibrate(state, model, p, scene.solver);
+    if (o.steps == 0)
+      o.first_step_cpu = r.cpu_seconds;
+    else
+      o.later_step_cpu.push_back(r.cpu_seconds);
     o.worst_residual = std::max(o.worst_residual, r.last.residual.relative);
     o.unsettled += !r.settled;
     o.final_phi = r.observed.phi;
@@ -58,24 +74,28 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs per solver (median reported)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    std::printf("%-9s %6s %12s %12s %12s %12s %10s %9s\n", "solver", "steps", "cpu/step[s]", "cpu total[s]",
-                "wall total[s]", "worst resid", "unsettled", "phi_end");
+    std::printf("%-9s %6s %12s %14s %12s %12s %13s %12s %10s %9s %9s\n", "solver", "steps", "cpu/step[s]",
+                "first step[s]", "later[s]", "cpu total[s]", "wall total[s]", "worst resid", "unsettled", "phi_end",
+                "peak[MB]");
     std::stringstream list(solvers);
     for (std::string name; std::getline(list, name, ',');) {
       std::vector<std::string> all = overrides;
       all.push_back("solver.kind=" + name);
       const oedo::Scene scene =
           oedo::load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), all);
-      std::vector<double> cpu, wall;
+      std::vector<double> cpu, wall, first, later;
       Outcome last;
       for (int r = 0; r < repeat; ++r) {
         last = compact(scene);
         cpu.push_back(last.cpu);
         wall.push_back(last.wall);
+        first.push_back(last.first_step_cpu);
+        if (!last.later_step_cpu.empty()) later.push_back(median(last.later_step_cpu));
       }
-      std::printf("%-9s %6d %12.4f %12.3f %12.3f %12.3e %10d %9.5f\n", name.c_str(), last.steps,
-                  median(cpu) / last.steps, median(cpu), median(wall), last.worst_residual, last.unsettled,
-                  last.final_phi);
+      // later[s]: the median over repeats of each run's median step after the first.
+      std::printf("%-9s %6d %12.4f %14.3f %12.4f %12.3f %13.3f %12.3e %10d %9.5f %9.1f\n", name.c_str(),
+                  last.steps, median(cpu) / last.steps, median(first), later.empty() ? 0.0 : median(later),
+                  median(cpu), median(wall), last.worst_residual, last.unsettled, last.final_phi, peak_memory_mb());
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

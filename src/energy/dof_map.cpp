@@ -56,4 +56,21 @@ void apply_step(State& state, const DofMap& dofs, const Eigen::VectorXd& step) {
   }
 }
 
+std::vector<int> DofMap::groups() const {
+  std::vector<int> start(size, 0);
+  for (std::size_t i = 0; i < translation.size(); ++i) {
+    start[translation[i]] = 1;
+    if (rotation[i] >= 0) start[rotation[i]] = 1;
+  }
+  for (int k : {wall_bottom, wall_top, box_strain})
+    if (k >= 0) start[k] = 1;
+  std::vector<int> group(size);
+  int g = -1;
+  for (int k = 0; k < size; ++k) {
+    if (start[k] || k == 0) ++g;
+    group[k] = g;
+  }
+  return group;
+}
+
 }  // namespace oedo

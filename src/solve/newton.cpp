@@ -77,24 +77,6 @@ bool box_too_small(const State& s, double a) {
   return false;
 }
 
-/// Dof groups (a sphere's translation, its rotation, each wall, the box), in dof order.
-std::vector<int> dof_groups(const DofMap& dofs) {
-  std::vector<int> start(dofs.size, 0);
-  for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
-    start[dofs.translation[i]] = 1;
-    if (dofs.rotation[i] >= 0) start[dofs.rotation[i]] = 1;
-  }
-  for (int k : {dofs.wall_bottom, dofs.wall_top, dofs.box_strain})
-    if (k >= 0) start[k] = 1;
-  std::vector<int> group(dofs.size);
-  int g = -1;
-  for (int k = 0; k < dofs.size; ++k) {
-    if (start[k] || k == 0) ++g;
-    group[k] = g;
-  }
-  return group;
-}
-
 /// Length of a unit move of each dof: 1 (sphere, wall), a (rotation), the strained box length.
 Eigen::VectorXd dof_lengths(const State& s, const DofMap& dofs, double a) {
   Eigen::VectorXd len = Eigen::VectorXd::Ones(dofs.size);
@@ -172,7 +154,7 @@ class Solver {
  public:
   Solver(State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options)
       : state_(state), dofs_(dofs), enthalpy_(enthalpy), model_(enthalpy.model()), opt_(options),
-        n_(dofs.size), group_(dof_groups(dofs)), common_(true), matrix_(common_.get()), factor_(common_.get()) {}
+        n_(dofs.size), group_(dofs.groups()), common_(true), matrix_(common_.get()), factor_(common_.get()) {}
 
   MinimizeSummary run();
   NewtonStatistics statistics;

@@ -21,6 +21,9 @@ struct DofMap {
 
   static DofMap build(const State& state, const Model& model);
   int rotating_spheres() const;
+  /// The block of each dof, nondecreasing: a sphere's translation, its rotation, each wall, the box
+  /// strain. Hessian entries come in full blocks, the unit a sparsity pattern is kept in.
+  std::vector<int> groups() const;
 };
 
 /// Moves the state along a tangent vector: x += dx, q = exp(dtheta) q, walls += dh; a box strain

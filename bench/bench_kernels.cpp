@@ -1,0 +1,158 @@
+// Benchmark of the kernels one Newton iteration is made of, on real configurations: enthalpy value,
+// gradient and Hessian evaluations (with ns per bond and per contact), the triplets-to-matrix step,
+// CHOLMOD's symbolic analysis and numeric factorization. Prints one table row per state, each time a
+// median over --repeat runs.
+//   bench_kernels                         the default scene's fresh sediment
+//   bench_kernels --from compaction.h5 --snapshots 1,20,40,61
+//                                         snapshots of an `oedo run` output (states at several P)
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <sstream>
+
+#include "oedo/build/initial_state.hpp"
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/io/output_file.hpp"
+#include "oedo/scene/scene_io.hpp"
+#include "solve/cholmod_wrap.hpp"
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Median wall time of f over `repeat` runs [s].
+double time_median(int repeat, const std::function<void()>& f) {
+  std::vector<double> t;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+struct Row {
+  std::string label;
+  double pressure = 0.0;
+  int dofs = 0, bonds = 0, contacts = 0, nnz = 0;
+  double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
+  double factor_nnz = 0.0;  ///< nonzeros of L
+};
+
+/// CHOLMOD's fill-reducing ordering: "default" (its own choice: AMD, METIS if AMD fills badly), or
+/// one method forced.
+void set_ordering(cholmod_common* c, const std::string& ordering) {
+  if (ordering == "default") return;
+  c->nmethods = 1;
+  c->method[0].ordering = ordering == "amd"      ? CHOLMOD_AMD
+                          : ordering == "metis"  ? CHOLMOD_METIS
+                          : ordering == "nesdis" ? CHOLMOD_NESDIS
+                                                 : CHOLMOD_NATURAL;
+  c->postorder = 1;
+}
+
+Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
+            const std::string& ordering) {
+  const oedo::DofMap dofs = oedo::DofMap::build(state, model);
+  const oedo::Enthalpy enthalpy(model, p * model.P_o);
+  Row row;
+  row.label = label;
+  row.pressure = p;
+  row.dofs = dofs.size;
+  row.bonds = state.bonds.size();
+  oedo::Evaluation ev;
+  row.value = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::value); });
+  row.contacts = ev.contacts + ev.wall_contacts;
+  row.gradient = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::gradient); });
+  row.hessian = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::hessian); });
+  Eigen::SparseMatrix<double> h;
+  row.matrix = time_median(repeat, [&] { h = oedo::detail::upper_from_triplets(ev.triplets, dofs.size); });
+  row.nnz = static_cast<int>(h.nonZeros());
+
+  // Factorize H + mu I with a shift large enough to be positive definite (as Newton's first try
+  // often is): the cost does not depend on the values, only on the pattern.
+  oedo::detail::CholmodCommon common(true);
+  set_ordering(common.get(), ordering);
+  oedo::detail::UpperBlockMatrix matrix(common.get());
+  matrix.update_pattern(h, dofs.groups());
+  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(dofs.size, 10.0 * model.k_c);
+  matrix.fill(h, Eigen::VectorXd(), std::vector<char>(dofs.size, 0), shift);
+  row.analyse = time_median(repeat, [&] {
+    oedo::detail::CholmodFactor f(common.get());
+    f.analyze(matrix.get());
+  });
+  oedo::detail::CholmodFactor factor(common.get());
+  factor.analyze(matrix.get());
+  row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
+  row.factor_nnz = static_cast<double>(common.get()->lnz);
+  return row;
+}
+
+void print_header() {
+  std::printf("%-14s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s\n", "state", "P/P_o", "dofs",
+              "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)");
+}
+
+void print(const Row& r) {
+  // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
+  // each is the whole time divided by its count (an upper bound on either).
+  std::printf("%-14s %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f\n",
+              r.label.c_str(), r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
+              1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
+              r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"oedo kernel benchmark: evaluations, assembly and CHOLMOD on real configurations"};
+  std::string file, from;
+  std::vector<std::string> overrides;
+  std::string snapshots = "1,20,40,-1";
+  int repeat = 21;
+  std::string ordering = "default";
+  app.add_option("SCENE", file, "scene file; none = the default scene (ignored with --from)");
+  app.add_option("--set", overrides, "scene override KEY=VALUE");
+  app.add_option("--from", from, "an oedo run output: benchmark its snapshots instead of a fresh build");
+  app.add_option("--snapshots", snapshots, "with --from: comma-separated snapshot indices, -1 = last")
+      ->capture_default_str();
+  app.add_option("--repeat", repeat, "runs per kernel (median reported)")->capture_default_str();
+  app.add_option("--ordering", ordering, "CHOLMOD ordering: default | amd | metis | nesdis | natural")
+      ->check(CLI::IsMember({"default", "amd", "metis", "nesdis", "natural"}))
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    print_header();
+    if (from.empty()) {
+      const oedo::Scene scene =
+          oedo::load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), overrides);
+      const oedo::Model model = oedo::Model::from_scene(scene);
+      const oedo::State state = oedo::build_initial_state(scene, model);
+      print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering));
+      return 0;
+    }
+    const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
+    const oedo::Model model = oedo::Model::from_scene(scene);
+    const int count = oedo::snapshot_count(from);
+    std::stringstream list(snapshots);
+    for (std::string item; std::getline(list, item, ',');) {
+      int k = std::stoi(item);
+      if (k < 0) k += count;
+      const oedo::State state = oedo::read_snapshot(from, k);
+      const double p = oedo::read_snapshot_attributes(from, k).at("pressure");
+      print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat, ordering));
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_kernels: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
