@@ -120,6 +120,7 @@ std::map<std::string, double> StepReport::columns() const {
       {"torque_max", res.torque_max},
       {"torque_rms", res.torque_rms},
       {"residual_relative", res.relative},
+      {"residual_floor", res.floor},
       {"iterations", double(iterations)},
       {"passes", double(passes)},
       {"settled", settled ? 1.0 : 0.0},

@@ -181,6 +181,9 @@ class Solver {
     Evaluation ev;
   };
   Outcome newton_step();
+  /// Whether every residual of the current state is within tolerance plus the round-off floor
+  /// (newton.hpp); sets res_.floor.
+  bool within_roundoff_floor();
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
   Outcome take(Trial&& trial, double length);
   Outcome choose_step(const System& sys, Eigen::VectorXd& p, double& length);
@@ -521,6 +524,35 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
   return s;
 }
 
+bool Solver::within_roundoff_floor() {
+  // Each term's force carries an error of about eps times its stiffness times the length its
+  // geometry is computed from (a pair: 2a; a rotation: 2 radians of lever), and the nearest
+  // representable coordinates are an ulp apart (eps |x|, moving the force by H_dd eps |x|). So
+  // sum |H_dd| over the terms, not |sum H_dd|, times (2a + |x_d|) sets what the gradient resolves.
+  Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(n_);
+  for (const auto& t : ev_.triplets)
+    if (t.row() == t.col()) stiffness[t.row()] += std::abs(t.value());
+  Eigen::VectorXd length = Eigen::VectorXd::Constant(n_, 2.0 * model_.a);
+  for (int i = 0; i < state_.size(); ++i) {
+    length.segment<3>(dofs_.translation[i]) += state_.position[i].cwiseAbs();
+    if (dofs_.rotation[i] >= 0) length.segment<3>(dofs_.rotation[i]).setConstant(2.0);
+  }
+  if (dofs_.wall_bottom >= 0) length[dofs_.wall_bottom] += std::abs(state_.walls.bottom);
+  if (dofs_.wall_top >= 0) length[dofs_.wall_top] += std::abs(state_.walls.top);
+  if (dofs_.box_strain >= 0) length[dofs_.box_strain] = 1.0;
+  const ResidualScales scales = residual_scales(state_, model_, enthalpy_.pressure());
+  const Eigen::VectorXd inverse_scale = relative_gradient(Eigen::VectorXd::Ones(n_), dofs_, scales);
+  bool within = true;
+  res_.floor = 0.0;
+  for (int d = 0; d < n_; ++d) {
+    const double floor =
+        opt_.floor_factor * std::numeric_limits<double>::epsilon() * length[d] * stiffness[d] * inverse_scale[d];
+    res_.floor = std::max(res_.floor, floor);
+    within = within && std::abs(ev_.gradient[d]) * inverse_scale[d] <= opt_.tolerance + floor;
+  }
+  return within;
+}
+
 MinimizeSummary Solver::run() {
   std::string why;
   if (!opt_.is_valid(&why)) return finish(Termination::failure, "invalid options: " + why, false);
@@ -543,7 +575,14 @@ MinimizeSummary Solver::run() {
   while (true) {
     res_ = residual(state_, ev_);
     if (!std::isfinite(res_.relative)) return finish(Termination::failure, "non-finite residual", false);
-    if (res_.relative <= opt_.tolerance) {
+    bool at_floor = false;
+    if (res_.relative > opt_.tolerance && iterations_ < opt_.max_iterations) {
+      const Outcome o = newton_step();
+      if (!o.done) continue;
+      at_floor = o.termination == Termination::stalled && within_roundoff_floor();
+      if (!at_floor) return finish(o.termination, o.message, o.termination != Termination::failure);
+    }
+    if (res_.relative <= opt_.tolerance || at_floor) {
       Eigen::VectorXd direction;
       if (n_ > 0) {
         const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
@@ -554,18 +593,22 @@ MinimizeSummary Solver::run() {
         inertia_ = Inertia{};
         continue;
       }
+      if (at_floor)
+        return finish(Termination::converged,
+                      fmt::format("converged to the round-off floor: relative residual {:.3g} > tolerance {:.3g}, "
+                                  "but within the {:.3g} that double precision resolves at this load, after {} "
+                                  "iterations",
+                                  res_.relative, opt_.tolerance, res_.floor, iterations_),
+                      true);
       return finish(Termination::converged,
                     fmt::format("converged: relative residual {:.3g} <= {:.3g} after {} iterations", res_.relative,
                                 opt_.tolerance, iterations_),
                     true);
     }
-    if (iterations_ >= opt_.max_iterations)
-      return finish(Termination::max_iterations,
-                    fmt::format("max_iterations: {} iterations, relative residual {:.3g} > {:.3g}", iterations_,
-                                res_.relative, opt_.tolerance),
-                    true);
-    const Outcome o = newton_step();
-    if (o.done) return finish(o.termination, o.message, o.termination != Termination::failure);
+    return finish(Termination::max_iterations,
+                  fmt::format("max_iterations: {} iterations, relative residual {:.3g} > {:.3g}", iterations_,
+                              res_.relative, opt_.tolerance),
+                  true);
   }
 }
 

@@ -33,6 +33,7 @@ bool NewtonOptions::is_valid(std::string* message) const {
   if (!(certify_floor > 0.0 && certify_floor <= 1.0)) return fail("certify_floor", certify_floor, "in (0, 1]");
   if (max_saddle_escapes < 0) return fail("max_saddle_escapes", max_saddle_escapes, ">= 0");
   if (!positive(escape_step)) return fail("escape_step", escape_step, "> 0");
+  if (!(floor_factor >= 0.0 && floor_factor <= 1e6)) return fail("floor_factor", floor_factor, "in [0, 1e6]");
   return true;
 }
 

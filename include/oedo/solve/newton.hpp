@@ -1,6 +1,10 @@
 #pragma once
 // Sparse Newton minimization of the enthalpy at fixed bond topology and slab membership, with
-// CHOLMOD. Converged means Residual::relative <= tolerance; certified means, in addition, that the
+// CHOLMOD. Converged means Residual::relative <= tolerance, or, when the trust region has collapsed,
+// that every residual component is within what double precision resolves (the round-off floor:
+// |g_d| <= tolerance * scale_d + floor_factor * eps * L_d * sum over terms of |H_dd|, L_d = 2a + |x_d|
+// for positions and walls, 2 for rotations, 1 for the box strain; at small loads it lies above
+// tolerance * pi a^2 P, and such a stop says so in its message). Certified means, in addition, that the
 // final Hessian (exact zero modes aside) has no eigenvalue below -certify_shift on the Jacobi scale.
 // Every accepted state is feasible (no overlap past the hard limit).
 #include <Eigen/Core>
@@ -69,6 +73,11 @@ struct NewtonOptions {
   /// many times. 0 reports the saddle (certified false) without trying to leave it.
   int max_saddle_escapes = 20;
   double escape_step = 0.05;
+
+  /// Round-off floor factor (see the file comment): a force is about ten floating-point operations
+  /// deep, each adding an eps of its largest operand. Measured on a 64-sphere sediment at P/P_o =
+  /// 1e-5 and a column at 1e-6: the stalled residuals sit at up to 4.5 times the floor of factor 1.
+  double floor_factor = 16.0;
 
   /// Called after every accepted step with the new state and its evaluation (logging, tests).
   std::function<void(const State&, const Evaluation&)> on_accept;

@@ -22,6 +22,9 @@ struct Residual {
   double wall_max = 0.0;                      ///< |net force| on a piston wall
   double box = 0.0;                           ///< |dH/d eps| of the box strain
   double relative = 0.0;  ///< max of the above, each divided by its load scale
+  /// Newton, after its trust region collapsed: the relative residual that double precision can
+  /// resolve at this state (see newton.hpp); 0 when not measured.
+  double floor = 0.0;
 };
 
 struct MinimizeSummary {

@@ -1,0 +1,69 @@
+// At small loads the requested relative tolerance (of pi a^2 P) asks for forces below what double
+// precision resolves. Newton then stops at the round-off floor and must call that converged only
+// when every residual is within the floor, saying so; a stall far above the floor stays a stall.
+#include <gtest/gtest.h>
+
+#include "oedo/build/initial_state.hpp"
+#include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/newton.hpp"
+
+namespace oedo {
+namespace {
+
+struct Problem {
+  Model model;
+  State state;
+  DofMap dofs;
+  Enthalpy enthalpy;
+};
+
+Problem problem(const std::vector<std::string>& overrides, double p) {
+  const Scene scene = load_scene(std::nullopt, overrides);
+  Model model = Model::from_scene(scene);
+  State state = build_initial_state(scene, model);
+  DofMap dofs = DofMap::build(state, model);
+  return {model, state, dofs, Enthalpy(model, p * model.P_o)};
+}
+
+const std::vector<std::string> kSmallSediment = {"system.N=64", "box.Lx=6", "box.Ly=6"};
+
+NewtonOptions options(double floor_factor) {
+  NewtonOptions o;
+  o.max_iterations = 20000;
+  o.floor_factor = floor_factor;
+  return o;
+}
+
+// Measured: relative residual 1.8e-8 against a floor of 7.5e-7 (|F|max = 9e-14 k 2a, while
+// pi a^2 P = 5e-6 k 2a).
+TEST(RoundoffFloor, TinyLoadEndsConvergedAtTheFloorAndSaysSo) {
+  Problem pr = problem(kSmallSediment, 1e-5);
+  const NewtonOptions o = options(16.0);
+  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
+  ASSERT_EQ(r.termination, Termination::converged) << r.message;
+  EXPECT_GT(r.residual.relative, o.tolerance) << "the tolerance was reachable: the test says nothing";
+  EXPECT_LE(r.residual.relative, r.residual.floor);
+  EXPECT_NE(r.message.find("round-off floor"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.certified) << r.message;
+}
+
+TEST(RoundoffFloor, WithoutTheFloorTheSameSolveStalls) {
+  Problem pr = problem(kSmallSediment, 1e-5);
+  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(0.0));
+  EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+  EXPECT_FALSE(r.certified);
+}
+
+// The fresh column at P/P_o = 1e-10 stalls with |F|max = 2e-10 k 2a, 96 times its floor (relative
+// 3.8 against 0.040): a soft tilt mode that the load barely drives. Not converged.
+TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
+  Problem pr = problem({"initial.kind=column", "initial.column_layers=6", "bonds.mode=permanent", "box.Lx=3.5",
+                        "box.Ly=3.5"},
+                       1e-10);
+  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(16.0));
+  EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+  EXPECT_GT(r.residual.relative, 10.0 * r.residual.floor) << r.message;
+}
+
+}  // namespace
+}  // namespace oedo
