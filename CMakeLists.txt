@@ -70,3 +70,5 @@ add_executable(bench_kernels bench/bench_kernels.cpp)
 target_include_directories(bench_kernels PRIVATE src)
 target_link_libraries(bench_kernels PRIVATE oedo_core CLI11::CLI11)
 
+# Studies (studies/<name>/): programs that the studies' run.sh scripts build on demand.
+add_subdirectory(studies)
