@@ -62,13 +62,18 @@ void check_bonds(const Scene& s) {
          ": bonds need pins, n_t must be >= 1 unless bonds.mode = none");
   const int n_t = s.system.pins_per_sphere;
   if (n_t > 0) {
-    // Each pin excludes a cap of half-angle theta_min/2 that no other pin's cap may overlap.
-    const double caps = n_t * 2.0 * pi * (1.0 - std::cos(s.system.theta_min / 2.0));
-    if (caps > 4.0 * pi)
+    // Each pin excludes a cap of half-angle theta_min/2 that no other pin's cap may overlap, and
+    // random sequential addition jams when the caps cover 0.547 of the surface (the 2D RSA limit;
+    // theta_min = 0.2 jams at about 218 pins).
+    constexpr double kJamming = 0.547;
+    const double coverage = n_t * (1.0 - std::cos(s.system.theta_min / 2.0)) / 2.0;
+    if (coverage > kJamming)
       fail("system.n_t = " + std::to_string(n_t) + " pins with " +
            kv("system.theta_min", s.system.theta_min) +
-           " rad cannot fit on a sphere: n_t 2 pi (1 - cos(theta_min / 2)) = " + approx(caps) +
-           " exceeds 4 pi = " + approx(4.0 * pi) + "; lower n_t or theta_min");
+           " rad cannot be placed by random sequential addition: their exclusion caps would cover " +
+           approx(coverage) + " of the sphere, n_t (1 - cos(theta_min / 2)) / 2, above the jamming coverage " +
+           approx(kJamming) + "; lower n_t or theta_min (theta_min <= " +
+           approx(2.0 * std::acos(1.0 - 2.0 * kJamming / n_t)) + " for this n_t)");
   }
 }
 

@@ -120,6 +120,17 @@ TEST(Pins, SameStreamSamePins) {
   EXPECT_NE(pa, place_pins(200, 0.2, c));
 }
 
+// The scene check refuses coverages above the jamming value 0.547 (src/scene/validate.cpp); just
+// below it placement must still succeed, or the check would let through scenes that cannot build.
+TEST(Pins, CoverageJustBelowTheValidatedBoundIsPlaced) {
+  Rng rng = make_stream(12, 1);
+  const double theta = 0.2;
+  const int n = static_cast<int>(2.0 * 0.535 / (1.0 - std::cos(theta / 2.0)));  // 214 pins
+  const auto pins = place_pins(n, theta, rng);
+  EXPECT_EQ(static_cast<int>(pins.size()), n);
+  EXPECT_GT(min_angle(pins), theta);
+}
+
 TEST(Pins, TooManyPinsThrowsNamingTheKeys) {
   Rng rng = make_stream(11, 1);
   // 300 caps of angular radius 0.1 would cover 0.75 of the sphere, far past RSA jamming (0.55).

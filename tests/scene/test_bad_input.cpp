@@ -221,6 +221,12 @@ const BadInput bad_inputs[] = {
      Source::overrides,
      "system.n_t=1000",
      {"system.n_t = 1000", "system.theta_min = 0.2"}},
+    // The paper's n_t = 400 at the default theta_min: the caps would fit (0.99 of the sphere), but
+    // random sequential addition jams at 0.547 (about 218 pins).
+    {"PinsJamBeforeTheyFit",
+     Source::overrides,
+     "system.n_t=400",
+     {"system.n_t = 400", "system.theta_min = 0.2", "jamming"}},
     {"PinsDoNotFitWide",
      Source::overrides,
      "system.theta_min=1.5",

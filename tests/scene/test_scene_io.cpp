@@ -187,7 +187,7 @@ TEST(LoadScene, NoFileIsTheDefaultScene) {
 
 TEST(LoadScene, FileThenOverridesInOrder) {
   TempDir dir;
-  const auto file = dir.write("scene.toml", "[system]\nN = 256\nn_t = 300\n");
+  const auto file = dir.write("scene.toml", "[system]\nN = 256\nn_t = 300\ntheta_min = 0.16\n");
   const Scene s = load_scene(file, {"system.N=512", "system.N=128", "bonds.fragility=1"});
   EXPECT_EQ(s.system.N, 128);
   EXPECT_EQ(s.system.pins_per_sphere, 300);
