@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""Compaction figures from out/<case>.h5: fig8_pressure_phi.png (P against phi, log-log, every
+fragility, with the paper's slopes 4.4 and 1.7 for reference), fig9_breakage.png (bonds broken per
+step and bonds per sphere against P), fig5_independence.png (E_d/E_o = 1 at two N and three n_t),
+slab_vs_piston.png. Run: /usr/bin/python3 studies/compaction/plot.py
+"""
+import glob
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from analyse import OUT, read_case
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def cases(prefix):
+    out = {}
+    for path in sorted(glob.glob(os.path.join(OUT, prefix + "*.h5"))):
+        out[os.path.basename(path)[:-3]] = read_case(path)
+    return out
+
+
+def fragility(name):
+    return float(name.split("_Ed")[1].split("_")[0])
+
+
+def reference_slopes(ax, phi0, p0):
+    for n, style in [(4.4, ":"), (1.7, "--")]:
+        phi = np.array([phi0, phi0 * 10 ** (2.0 / n)])
+        ax.plot(phi, p0 * (phi / phi0) ** n, "k" + style, lw=1, label=f"slope {n} (paper)")
+
+
+def fig8():
+    data = cases("fig8_")
+    if not data:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    colours = {0.04: "tab:red", 4: "tab:orange", 9: "tab:green", 360: "tab:blue", 10000: "tab:purple"}
+    for name, d in sorted(data.items(), key=lambda kv: (fragility(kv[0]), kv[0])):
+        e = fragility(name)
+        seed = name.rsplit("_s", 1)[1]
+        ax.loglog(d["phi"], d["pressure"], "o-" if seed == "1" else "s--", ms=2.5, lw=1,
+                  color=colours.get(e, "grey"), label=f"E_d/E_o = {e:g}, seed {seed}")
+    reference_slopes(ax, 0.3, 0.1)
+    ax.set_xlabel("phi")
+    ax.set_ylabel("P / P_o")
+    ax.set_title("Fig. 8 analogue: N = 500, n_t = 200, Newton to 1e-10")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "fig8_pressure_phi.png"), dpi=130)
+
+
+def fig9():
+    data = cases("fig8_")
+    if not data:
+        return
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for name, d in sorted(data.items(), key=lambda kv: fragility(kv[0])):
+        if not name.endswith("_s1"):
+            continue
+        a.semilogx(d["pressure"], d["bonds_broken"] / d["N"], "o-", ms=2.5, lw=1, label=f"E_d/E_o = {fragility(name):g}")
+        b.semilogx(d["pressure"], d["bonds"] / d["N"], "o-", ms=2.5, lw=1, label=f"E_d/E_o = {fragility(name):g}")
+    a.set_xlabel("P / P_o")
+    a.set_ylabel("bonds broken per sphere at this step")
+    b.set_xlabel("P / P_o")
+    b.set_ylabel("bonds per sphere")
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "fig9_breakage.png"), dpi=130)
+
+
+def fig5():
+    data = cases("fig5_")
+    ref = cases("fig8_Ed9_s1")
+    if not data:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    for name, d in data.items():
+        ax.loglog(d["phi"], d["pressure"], "o-", ms=2.5, lw=1, label=name.replace("fig5_", ""))
+    ax.set_xlabel("phi")
+    ax.set_ylabel("P / P_o")
+    ax.set_title("Fig. 5 analogue: E_d/E_o = 1")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "fig5_independence.png"), dpi=130)
+
+
+def slab():
+    data = cases("slab_") | cases("fig8_Ed9_s1")
+    if len(data) < 2:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 5))
+    for name, d in data.items():
+        ax.loglog(d["phi"], d["pressure"], "o-", ms=2.5, lw=1,
+                  label=("slab loading (paper)" if name.startswith("slab") else "pistons (oedo default)") + ", E_d/E_o = 9")
+    ax.set_xlabel("phi")
+    ax.set_ylabel("P / P_o")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "slab_vs_piston.png"), dpi=130)
+
+
+if __name__ == "__main__":
+    fig8()
+    fig9()
+    fig5()
+    slab()
