@@ -1,5 +1,7 @@
 #include "oedo/run/equilibrate.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <ctime>
 
@@ -87,6 +89,18 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
                   " (the topology may cycle)";
     }
   }
+  // A box compressed onto the domain limit rests against it, not in equilibrium: say so.
+  for (int c = 0; c < 3; ++c)
+    if (state.box.periodic(c) && model.loading == LoadingModel::bulk &&
+        state.box.length[c] < 1.01 * model.min_periodic_length()) {
+      r.settled = false;
+      r.message = fmt::format(
+          "the periodic box is held at L = {:.6g} along axis {} by the model's domain limit {:.6g} (twice the reach "
+          "of the neighbour searches, below which minimum images are not unique): this is not an equilibrium; use "
+          "more spheres or a larger box",
+          state.box.length[c], "xyz"[c], model.min_periodic_length());
+      break;
+    }
   r.observed = observe(state, model, p);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r.cpu_seconds = cpu_now() - cpu0;

@@ -149,6 +149,17 @@ void check_initial(const Scene& s) {
     fail("loading.model = bulk needs initial.kind = random or file, not initial.kind = " +
          std::get<std::string>(find_parameter("initial.kind")->get(s)));
 
+  if (in.kind == InitialKind::random && s.loading.model != LoadingModel::bulk) {
+    // Between walls the random start fills a column of the height that gives initial.phi; it must
+    // hold at least one sphere diameter.
+    const double height = s.system.N * (pi / 6.0) / (s.initial.phi * s.box.Lx * s.box.Ly);
+    if (!(height > 1.0))
+      fail(kv("initial.phi", s.initial.phi) + " with system.N = " + std::to_string(s.system.N) + " in " +
+           kv("box.Lx", s.box.Lx) + " x " + kv("box.Ly", s.box.Ly) + " gives a random start of height " +
+           approx(height) + " [2a], less than one diameter: initial.phi must be below N pi / 6 / (Lx Ly) = " +
+           approx(s.system.N * (pi / 6.0) / (s.box.Lx * s.box.Ly)) + " (or raise system.N, or shrink the box)");
+  }
+
   if (in.kind == InitialKind::random && s.loading.model == LoadingModel::bulk && s.box.Lz > 0.0) {
     const double phi = s.system.N * (pi / 6.0) / (s.box.Lx * s.box.Ly * s.box.Lz);
     if (phi > 0.5)

@@ -61,9 +61,7 @@ struct Kinematics {
 // The moved state must stay where the model is defined: overlaps below the hard limit, and
 // periodic lengths the neighbour searches of the core (2a) and of the bond pass accept.
 bool admissible(const State& s, const DofMap& dofs, const Model& model) {
-  const double reach = model.bond_mode == BondMode::breakable ? model.bond_reach() : 2.0 * model.a;
-  for (int c = 0; c < 3; ++c)
-    if (s.box.periodic(c) && !(s.box.length[c] > 2.0 * reach)) return false;
+  if (!model.box_in_domain(s.box)) return false;
   Assembly none(dofs.size, Need::value);
   const CoreResult core = add_core_energy(s, dofs, model, none);
   const CoreResult walls = add_wall_energy(s, dofs, model, none);

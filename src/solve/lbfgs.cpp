@@ -4,6 +4,7 @@
 // stop that counts is ours (relative residual, via nlopt_force_stop); NLopt's own stops restart.
 #include "oedo/solve/lbfgs.hpp"
 
+#include <fmt/format.h>
 #include <nlopt.h>
 
 #include <algorithm>
@@ -45,13 +46,6 @@ constexpr double kInfeasibleValue = 1e30;
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-// The core's cell list needs every periodic length above twice the contact distance; a trial box
-// compressed below that is outside the domain, like an overlap past the hard limit.
-bool box_in_domain(const State& s, const Model& m) {
-  for (int c = 0; c < 3; ++c)
-    if (s.box.periodic(c) && !(s.box.length[c] > 4.0 * m.a)) return false;
-  return true;
-}
 
 std::string nlopt_code(nlopt_result r) {
   const char* name = nlopt_result_to_string(r);
@@ -119,7 +113,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   const Model& m = enthalpy_.model();
   if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
   apply_step(work_, dofs_, step);
-  if (!box_in_domain(work_, m)) return p;
+  if (!m.box_in_domain(work_.box)) return p;  // outside the model's domain, like past the hard limit
   const Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
   if (!ev.feasible || !std::isfinite(ev.energy.total())) return p;
   p.feasible = true;
@@ -262,8 +256,11 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   while (true) {
     const int budget = options.max_evaluations - summary.evaluations;
     if (dofs.size == 0 || budget <= 1) break;
-    if (!box_in_domain(reference, enthalpy.model()))
-      return finish(Termination::failure, "the start state is infeasible: a periodic box length is not above 4a");
+    if (!enthalpy.model().box_in_domain(reference.box))
+      return finish(Termination::failure,
+                    fmt::format("the start state is infeasible: a periodic box length is not above {:.6g}, twice "
+                                "the reach of the neighbour searches",
+                                enthalpy.model().min_periodic_length()));
     const Evaluation start = enthalpy.evaluate(reference, dofs, Need::value);
     ++summary.evaluations;
     if (!start.feasible)

@@ -70,13 +70,6 @@ double energy_magnitude(const EnergyParts& e) {
   return std::abs(e.bonds) + std::abs(e.core) + std::abs(e.walls) + std::abs(e.load);
 }
 
-/// The neighbour search needs every periodic length above twice the contact distance.
-bool box_too_small(const State& s, double a) {
-  for (int c = 0; c < 3; ++c)
-    if (s.box.periodic(c) && !(s.box.length[c] > 4.0 * a)) return true;
-  return false;
-}
-
 /// Length of a unit move of each dof: 1 (sphere, wall), a (rotation), the strained box length.
 Eigen::VectorXd dof_lengths(const State& s, const DofMap& dofs, double a) {
   Eigen::VectorXd len = Eigen::VectorXd::Ones(dofs.size);
@@ -215,7 +208,7 @@ class Solver {
 };
 
 bool Solver::evaluate(const State& s, Need need, Evaluation& ev, std::string& error) {
-  if (box_too_small(s, model_.a)) {
+  if (!model_.box_in_domain(s.box)) {
     ev = Evaluation{};
     ev.feasible = false;
     return true;
@@ -565,8 +558,8 @@ MinimizeSummary Solver::run() {
   if (!ev_.feasible)
     return finish(Termination::failure,
                   fmt::format("the start is infeasible: overlap past the hard limit delta_max = {:.3g} (or a "
-                              "periodic box shorter than 4a)",
-                              model_.delta_max),
+                              "periodic box not longer than {:.6g}, twice the reach of the neighbour searches)",
+                              model_.delta_max, model_.min_periodic_length()),
                   false);
   mu_ = opt_.initial_shift;
   radius_ = opt_.max_step;

@@ -1,6 +1,9 @@
 #pragma once
 // The physical constants of one scene in simulation units (a = 1/2, k = 1, m = 1), derived once
 // from the scene. Every energy term and builder reads these, never the raw scene numbers.
+#include <algorithm>
+
+#include "oedo/model/box.hpp"
 #include "oedo/scene/scene.hpp"
 
 namespace oedo {
@@ -27,6 +30,19 @@ struct Model {
 
   /// Centre distance below which two spheres may share a bond: pins within l_a.
   double bond_reach() const { return 2.0 * a + l_a; }
+  /// The shortest periodic box length the model is defined for: every neighbour search (contacts,
+  /// counted at 2a (1 + 1e-9); new bonds, at bond_reach() when bonds can be created) needs a unique
+  /// minimum image, so twice its reach. Solvers treat shorter boxes as outside the domain.
+  double min_periodic_length() const {
+    const double contact = 2.0 * a * (1.0 + 1e-9);
+    return 2.0 * (bond_mode == BondMode::breakable ? std::max(contact, bond_reach()) : contact);
+  }
+  /// Whether every periodic length of a box exceeds min_periodic_length().
+  bool box_in_domain(const PeriodicBox& box) const {
+    for (int c = 0; c < 3; ++c)
+      if (box.periodic(c) && !(box.length[c] > min_periodic_length())) return false;
+    return true;
+  }
 };
 
 }  // namespace oedo

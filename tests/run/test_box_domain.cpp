@@ -1,0 +1,43 @@
+// A bulk box compressed towards the shortest length the model is defined for (twice the reach of
+// its neighbour searches) must stop there, with every solver, and the step must say that the box is
+// held by that limit instead of claiming an equilibrium or crashing in a neighbour search.
+#include <gtest/gtest.h>
+
+#include "oedo/build/initial_state.hpp"
+#include "oedo/run/equilibrate.hpp"
+#include "oedo/scene/scene_io.hpp"
+
+namespace oedo {
+namespace {
+
+void expect_held_by_the_limit(const std::vector<std::string>& overrides, SolverKind kind, double p) {
+  Scene scene = load_scene(std::nullopt, overrides);
+  scene.solver.kind = kind;
+  const Model model = Model::from_scene(scene);
+  State s = build_initial_state(scene, model);
+  StepReport r;
+  ASSERT_NO_THROW(r = equilibrate(s, model, p, scene.solver));
+  EXPECT_FALSE(r.settled);
+  EXPECT_NE(r.message.find("domain limit"), std::string::npos) << r.message;
+  EXPECT_TRUE(model.box_in_domain(s.box)) << "L_z = " << s.box.length.z();
+}
+
+// One frictionless sphere in a 3.2^3 box at P/P_o = 1: nothing resists, the box shrinks to L_z = 2.
+TEST(BoxDomain, LoneSphereInABulkBoxStopsAtTheLimit) {
+  const std::vector<std::string> scene = {"system.N=1", "initial.kind=random", "bonds.mode=none", "loading.model=bulk",
+                                          "box.Lx=3.2", "box.Ly=3.2", "box.Lz=3.2"};
+  for (SolverKind kind : {SolverKind::newton, SolverKind::lbfgs, SolverKind::explicit_stepper})
+    expect_held_by_the_limit(scene, kind, 1.0);
+}
+
+// Bonded spheres in an iso box: the bond pass searches to 2a + l_a, so the limit is 2 (2a + l_a) = 3.
+// Newton creeps along the limit until its iteration cap (20076 iterations, 12 s, with the default
+// cap); the report is what is tested, so the cap is lowered.
+TEST(BoxDomain, BondedGasInAnIsoBoxStopsAtTheBondSearchLimit) {
+  expect_held_by_the_limit({"system.N=16", "initial.kind=random", "loading.model=bulk", "loading.box=iso",
+                            "initial.phi=0.1", "box.Lx=4", "box.Ly=4", "solver.max_iterations=300"},
+                           SolverKind::newton, 0.01);
+}
+
+}  // namespace
+}  // namespace oedo
