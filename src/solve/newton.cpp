@@ -174,9 +174,9 @@ class Solver {
     Evaluation ev;
   };
   Outcome newton_step();
-  /// Whether every residual of the current state is within tolerance plus the round-off floor
-  /// (newton.hpp); sets res_.floor.
-  bool within_roundoff_floor();
+  /// The largest ratio, over dofs, of a residual to tolerance plus its round-off floor (newton.hpp):
+  /// <= 1 when the state is as converged as double precision allows. Sets res_.floor.
+  double roundoff_floor_ratio();
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
   Outcome take(Trial&& trial, double length);
   Outcome choose_step(const System& sys, Eigen::VectorXd& p, double& length);
@@ -517,7 +517,7 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
   return s;
 }
 
-bool Solver::within_roundoff_floor() {
+double Solver::roundoff_floor_ratio() {
   // Each term's force carries an error of about eps times its stiffness times the length its
   // geometry is computed from (a pair: 2a; a rotation: 2 radians of lever), and the nearest
   // representable coordinates are an ulp apart (eps |x|, moving the force by H_dd eps |x|). So
@@ -535,15 +535,15 @@ bool Solver::within_roundoff_floor() {
   if (dofs_.box_strain >= 0) length[dofs_.box_strain] = 1.0;
   const ResidualScales scales = residual_scales(state_, model_, enthalpy_.pressure());
   const Eigen::VectorXd inverse_scale = relative_gradient(Eigen::VectorXd::Ones(n_), dofs_, scales);
-  bool within = true;
+  double ratio = 0.0;
   res_.floor = 0.0;
   for (int d = 0; d < n_; ++d) {
     const double floor =
         opt_.floor_factor * std::numeric_limits<double>::epsilon() * length[d] * stiffness[d] * inverse_scale[d];
     res_.floor = std::max(res_.floor, floor);
-    within = within && std::abs(ev_.gradient[d]) * inverse_scale[d] <= opt_.tolerance + floor;
+    ratio = std::max(ratio, std::abs(ev_.gradient[d]) * inverse_scale[d] / (opt_.tolerance + floor));
   }
-  return within;
+  return ratio;
 }
 
 MinimizeSummary Solver::run() {
@@ -572,8 +572,15 @@ MinimizeSummary Solver::run() {
     if (res_.relative > opt_.tolerance && iterations_ < opt_.max_iterations) {
       const Outcome o = newton_step();
       if (!o.done) continue;
-      at_floor = o.termination == Termination::stalled && within_roundoff_floor();
-      if (!at_floor) return finish(o.termination, o.message, o.termination != Termination::failure);
+      if (o.termination != Termination::stalled)
+        return finish(o.termination, o.message, o.termination != Termination::failure);
+      const double ratio = roundoff_floor_ratio();
+      at_floor = ratio <= 1.0;
+      if (!at_floor)
+        return finish(o.termination,
+                      fmt::format("{}; the largest residual is {:.3g} times tolerance plus its round-off floor",
+                                  o.message, ratio),
+                      true);
     }
     if (res_.relative <= opt_.tolerance || at_floor) {
       Eigen::VectorXd direction;
