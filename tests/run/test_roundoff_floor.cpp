@@ -38,7 +38,7 @@ NewtonOptions options(double floor_factor) {
 // pi a^2 P = 5e-6 k 2a).
 TEST(RoundoffFloor, TinyLoadEndsConvergedAtTheFloorAndSaysSo) {
   Problem pr = problem(kSmallSediment, 1e-5);
-  const NewtonOptions o = options(16.0);
+  const NewtonOptions o = options(NewtonOptions{}.floor_factor);
   const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
   ASSERT_EQ(r.termination, Termination::converged) << r.message;
   EXPECT_GT(r.residual.relative, o.tolerance) << "the tolerance was reachable: the test says nothing";
@@ -54,13 +54,14 @@ TEST(RoundoffFloor, WithoutTheFloorTheSameSolveStalls) {
   EXPECT_FALSE(r.certified);
 }
 
-// The fresh column at P/P_o = 1e-10 stalls with |F|max = 2e-10 k 2a, 96 times its floor (relative
-// 3.8 against 0.040): a soft tilt mode that the load barely drives. Not converged.
+// The fresh column at P/P_o = 1e-10 stalls with |F|max = 2e-10 k 2a, 48 times its floor (relative
+// 3.8 against 0.079 with the default factor 32): a soft tilt mode that the load barely drives.
+// Not converged.
 TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
   Problem pr = problem({"initial.kind=column", "initial.column_layers=6", "bonds.mode=permanent", "box.Lx=3.5",
                         "box.Ly=3.5"},
                        1e-10);
-  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(16.0));
+  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(NewtonOptions{}.floor_factor));
   EXPECT_EQ(r.termination, Termination::stalled) << r.message;
   EXPECT_GT(r.residual.relative, 10.0 * r.residual.floor) << r.message;
 }

@@ -74,10 +74,13 @@ struct NewtonOptions {
   int max_saddle_escapes = 20;
   double escape_step = 0.05;
 
-  /// Round-off floor factor (see the file comment): a force is about ten floating-point operations
-  /// deep, each adding an eps of its largest operand. Measured on a 64-sphere sediment at P/P_o =
-  /// 1e-5 and a column at 1e-6: the stalled residuals sit at up to 4.5 times the floor of factor 1.
-  double floor_factor = 16.0;
+  /// Round-off floor factor (see the file comment): a force is ten to twenty floating-point
+  /// operations deep, each adding an eps of its largest operand. Measured where Newton's trust
+  /// region collapsed: up to 4.5 times the factor-1 floor on a 64-sphere sediment at P/P_o = 1e-5,
+  /// up to 25 times at contacts pressed into the hard-limit barrier (N = 512 at P/P_o = 1e4, whose
+  /// log barrier takes the distance to the limit by a subtraction). Stalls that are not round-off
+  /// sit 100 times and more above it (tests/run/test_roundoff_floor.cpp).
+  double floor_factor = 32.0;
 
   /// Called after every accepted step with the new state and its evaluation (logging, tests).
   std::function<void(const State&, const Evaluation&)> on_accept;
