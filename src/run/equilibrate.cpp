@@ -135,6 +135,7 @@ std::map<std::string, double> StepReport::columns() const {
       {"torque_rms", res.torque_rms},
       {"residual_relative", res.relative},
       {"residual_floor", res.floor},
+      {"residual_floor_ratio", res.floor_ratio},
       {"iterations", double(iterations)},
       {"passes", double(passes)},
       {"settled", settled ? 1.0 : 0.0},

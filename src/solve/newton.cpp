@@ -175,7 +175,7 @@ class Solver {
   };
   Outcome newton_step();
   /// The largest ratio, over dofs, of a residual to tolerance plus its round-off floor (newton.hpp):
-  /// <= 1 when the state is as converged as double precision allows. Sets res_.floor.
+  /// <= 1 when the state is as converged as double precision allows. Sets res_.floor and res_.floor_ratio.
   double roundoff_floor_ratio();
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
   Outcome take(Trial&& trial, double length);
@@ -543,6 +543,7 @@ double Solver::roundoff_floor_ratio() {
     res_.floor = std::max(res_.floor, floor);
     ratio = std::max(ratio, std::abs(ev_.gradient[d]) * inverse_scale[d] / (opt_.tolerance + floor));
   }
+  res_.floor_ratio = ratio;
   return ratio;
 }
 

@@ -43,6 +43,8 @@ TEST(RoundoffFloor, TinyLoadEndsConvergedAtTheFloorAndSaysSo) {
   ASSERT_EQ(r.termination, Termination::converged) << r.message;
   EXPECT_GT(r.residual.relative, o.tolerance) << "the tolerance was reachable: the test says nothing";
   EXPECT_LE(r.residual.relative, r.residual.floor);
+  EXPECT_GT(r.residual.floor_ratio, 0.0);
+  EXPECT_LE(r.residual.floor_ratio, 1.0);
   EXPECT_NE(r.message.find("round-off floor"), std::string::npos) << r.message;
   EXPECT_TRUE(r.certified) << r.message;
 }
@@ -64,6 +66,7 @@ TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
   const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(NewtonOptions{}.floor_factor));
   EXPECT_EQ(r.termination, Termination::stalled) << r.message;
   EXPECT_GT(r.residual.relative, 10.0 * r.residual.floor) << r.message;
+  EXPECT_GT(r.residual.floor_ratio, 10.0) << r.message;
 }
 
 }  // namespace

@@ -22,9 +22,12 @@ struct Residual {
   double wall_max = 0.0;                      ///< |net force| on a piston wall
   double box = 0.0;                           ///< |dH/d eps| of the box strain
   double relative = 0.0;  ///< max of the above, each divided by its load scale
-  /// Newton, after its trust region collapsed: the relative residual that double precision can
-  /// resolve at this state (see newton.hpp); 0 when not measured.
+  /// Newton, after its trust region collapsed: the largest relative residual that double precision
+  /// resolves at this state (the largest dof's floor, see newton.hpp); 0 when not measured.
   double floor = 0.0;
+  /// The largest ratio over dofs of a residual to (tolerance + that dof's own floor): <= 1 means
+  /// converged as far as double precision allows. 0 when not measured.
+  double floor_ratio = 0.0;
 };
 
 struct MinimizeSummary {
