@@ -101,6 +101,15 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
           state.box.length[c], "xyz"[c], model.min_periodic_length());
       break;
     }
+  // Without the hard limit a soft core may let the pistons pass each other under a large load: the
+  // enthalpy still has a minimum there, but no physical state.
+  if (model.loading == LoadingModel::piston && !(state.walls.top > state.walls.bottom)) {
+    r.settled = false;
+    r.message = fmt::format(
+        "the pistons crossed (H = {:.6g}): the soft core (k_c = {:.6g}{}) cannot bear P/P_o = {:g}; keep "
+        "core.hard_limit = true or raise core.c_core",
+        state.walls.top - state.walls.bottom, model.k_c, model.hard_limit ? "" : ", core.hard_limit = false", p);
+  }
   r.observed = observe(state, model, p);
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   r.cpu_seconds = cpu_now() - cpu0;

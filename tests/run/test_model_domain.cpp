@@ -1,6 +1,8 @@
-// A bulk box compressed towards the shortest length the model is defined for (twice the reach of
-// its neighbour searches) must stop there, with every solver, and the step must say that the box is
-// held by that limit instead of claiming an equilibrium or crashing in a neighbour search.
+// States outside the model's domain must be reported, not returned as equilibria: a bulk box
+// compressed towards the shortest length the model is defined for (twice the reach of its neighbour
+// searches) stops there, with every solver, and the step says the box is held by that limit instead
+// of claiming an equilibrium or crashing in a neighbour search; pistons that cross (a soft core
+// without the hard limit under a large load) are reported as such.
 #include <gtest/gtest.h>
 
 #include "oedo/build/initial_state.hpp"
@@ -37,6 +39,23 @@ TEST(BoxDomain, BondedGasInAnIsoBoxStopsAtTheBondSearchLimit) {
   expect_held_by_the_limit({"system.N=16", "initial.kind=random", "loading.model=bulk", "loading.box=iso",
                             "initial.phi=0.1", "box.Lx=4", "box.Ly=4", "solver.max_iterations=300"},
                            SolverKind::newton, 0.01);
+}
+
+// E_d/E_o = 1 gives k_c = 5 k; without the hard limit P/P_o = 100 squeezes the pistons past each
+// other (measured: H = -18.9 with both Newton and the explicit stepper, phi reported 0).
+TEST(PistonDomain, CrossedPistonsAreReportedNotSettled) {
+  Scene scene = load_scene(std::nullopt, {"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
+                                          "bonds.fragility=1", "core.hard_limit=false"});
+  for (SolverKind kind : {SolverKind::newton, SolverKind::explicit_stepper}) {
+    scene.solver.kind = kind;
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    StepReport r;
+    for (double p : {0.1, 1.0, 10.0, 100.0}) r = equilibrate(s, model, p, scene.solver);
+    ASSERT_LE(s.walls.top, s.walls.bottom) << "the scene no longer crosses the pistons: the test says nothing";
+    EXPECT_FALSE(r.settled);
+    EXPECT_NE(r.message.find("pistons crossed"), std::string::npos) << r.message;
+  }
 }
 
 }  // namespace
