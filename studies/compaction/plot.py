@@ -47,7 +47,7 @@ def fig8():
         ax.loglog(d["phi"], d["pressure"], "o-" if seed == "1" else "s--", ms=2.5, lw=1,
                   color=colours.get(e, "grey"), label=f"E_d/E_o = {e:g}, seed {seed}")
     reference_slopes(ax, 0.3, 0.1)
-    ax.set_xlim(0.2, 0.8)
+    ax.set_xlim(0.12, 0.8)
     ax.set_xlabel("phi")
     ax.set_ylabel("P / P_o")
     ax.set_title("Fig. 8 analogue: N = 500, n_t = 200, Newton to 1e-10")
