@@ -75,35 +75,33 @@ def fig9():
     fig.savefig(os.path.join(HERE, "fig9_breakage.png"), dpi=130)
 
 
-def fig5():
-    data = cases("fig5_")
-    ref = cases("fig8_Ed9_s1")
-    if not data:
-        return
+def pressure_against_phi(curves, title, filename):
+    """One log-log P(phi) figure; curves: (label, case data) pairs."""
     fig, ax = plt.subplots(figsize=(6.5, 5))
-    for name, d in data.items():
-        ax.loglog(d["phi"], d["pressure"], "o-", ms=2.5, lw=1, label=name.replace("fig5_", ""))
+    for label, d in curves:
+        ax.loglog(d["phi"], d["pressure"], "o-", ms=2.5, lw=1, label=label)
     ax.set_xlabel("phi")
     ax.set_ylabel("P / P_o")
-    ax.set_title("Fig. 5 analogue: E_d/E_o = 1")
+    ax.set_title(title)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(os.path.join(HERE, "fig5_independence.png"), dpi=130)
+    fig.savefig(os.path.join(HERE, filename), dpi=130)
+
+
+def fig5():
+    data = cases("fig5_")
+    if data:
+        pressure_against_phi([(name.replace("fig5_", ""), d) for name, d in data.items()],
+                             "Fig. 5 analogue: E_d/E_o = 1", "fig5_independence.png")
 
 
 def slab():
     data = cases("slab_") | cases("fig8_Ed9_s1")
-    if len(data) < 2:
-        return
-    fig, ax = plt.subplots(figsize=(6.5, 5))
-    for name, d in data.items():
-        ax.loglog(d["phi"], d["pressure"], "o-", ms=2.5, lw=1,
-                  label=("slab loading (paper)" if name.startswith("slab") else "pistons (oedo default)") + ", E_d/E_o = 9")
-    ax.set_xlabel("phi")
-    ax.set_ylabel("P / P_o")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, "slab_vs_piston.png"), dpi=130)
+    if len(data) >= 2:
+        pressure_against_phi(
+            [(("slab loading (paper)" if name.startswith("slab") else "pistons (oedo default)") + ", E_d/E_o = 9", d)
+             for name, d in data.items()],
+            "Slab against piston loading", "slab_vs_piston.png")
 
 
 if __name__ == "__main__":
