@@ -13,8 +13,14 @@ Eigen::SparseMatrix<double> Evaluation::hessian(int n_dofs) const {
 }
 
 Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need) const {
-  Assembly out(dofs.size, need);
   Evaluation ev;
+  // Below twice the reach of the neighbour searches the minimum image is not unique: outside the
+  // model, like an overlap past the hard limit (and the cell lists would refuse the box).
+  if (!model_.box_in_domain(state.box)) {
+    ev.feasible = false;
+    return ev;
+  }
+  Assembly out(dofs.size, need);
   ev.energy.bonds = add_bond_energy(state, dofs, model_, out);
   const CoreResult core = add_core_energy(state, dofs, model_, out);
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);

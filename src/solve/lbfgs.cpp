@@ -46,7 +46,6 @@ constexpr double kInfeasibleValue = 1e30;
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-
 std::string nlopt_code(nlopt_result r) {
   const char* name = nlopt_result_to_string(r);
   std::string s = name ? name : "unknown";
@@ -113,7 +112,6 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   const Model& m = enthalpy_.model();
   if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
   apply_step(work_, dofs_, step);
-  if (!m.box_in_domain(work_.box)) return p;  // outside the model's domain, like past the hard limit
   const Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
   if (!ev.feasible || !std::isfinite(ev.energy.total())) return p;
   p.feasible = true;

@@ -208,11 +208,6 @@ class Solver {
 };
 
 bool Solver::evaluate(const State& s, Need need, Evaluation& ev, std::string& error) {
-  if (!model_.box_in_domain(s.box)) {
-    ev = Evaluation{};
-    ev.feasible = false;
-    return true;
-  }
   try {
     ev = enthalpy_.evaluate(s, dofs_, need);
   } catch (const std::exception& e) {

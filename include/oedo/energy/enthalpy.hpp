@@ -23,7 +23,7 @@ struct Evaluation {
   EnergyParts energy;
   Eigen::VectorXd gradient;                      ///< empty for Need::value
   std::vector<Eigen::Triplet<double>> triplets;  ///< Hessian, both triangles, for Need::hessian
-  bool feasible = true;                          ///< false past the core's hard limit
+  bool feasible = true;  ///< false past the core's hard limit or with a box outside Model::box_in_domain
   double max_overlap = 0.0;                      ///< largest pair or wall overlap
   int contacts = 0;                              ///< overlapping pairs
   int wall_contacts = 0;
