@@ -1,6 +1,7 @@
-// Sparse trust-region Newton (see newton.hpp): each iteration pins the global translations, fits
-// the shift of (H + mu D) p = -g to the trust radius (CHOLMOD, symbolic analysis kept while the
-// pattern holds), halves trials past the hard limit and accepts by actual / predicted decrease.
+// Sparse trust-region Newton (see newton.hpp): each iteration pins the global translations, shifts
+// (H + mu D) p = -g until positive definite and cuts p to the trust radius, fitting the shift to
+// the radius once a cut step is refused (CHOLMOD, symbolic analysis kept while the pattern holds),
+// halves trials past the hard limit and accepts by actual / predicted decrease.
 // A converged point is certified from its Hessian's inertia, or left along negative curvature.
 #include <fmt/format.h>
 
@@ -139,7 +140,7 @@ void copy_configuration(const State& from, State& to) {
   to.box = from.box;
 }
 
-/// Factorizations per iteration spent fitting the step to the trust radius (more only while no
+/// Factorizations per attempt spent fitting the step to the trust radius (more only while no
 /// positive definite shift has been found).
 constexpr int kShiftTrials = 8;
 
@@ -179,7 +180,10 @@ class Solver {
   double roundoff_floor_ratio();
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
   Outcome take(Trial&& trial, double length);
-  Outcome choose_step(const System& sys, Eigen::VectorXd& p, double& length);
+  /// fit_radius = false: the first positive definite shift from a quarter of the last one, its step
+  /// cut to the radius (one factorization while the shift still works); true: the shift whose step
+  /// fits the radius, which turns the step towards steepest descent as the radius shrinks.
+  Outcome choose_step(const System& sys, bool fit_radius, Eigen::VectorXd& p, double& length);
   bool escape_saddle(const Eigen::VectorXd& direction);
   double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
@@ -257,6 +261,10 @@ Solver::Outcome Solver::newton_step() {
   double coordinate = 1.0;
   for (const auto& x : state_.position) coordinate = std::max(coordinate, x.cwiseAbs().maxCoeff());
   bool tried_other_side = false;
+  // A cut Newton step is accepted at most iterations; once one is refused, the radius shrinks
+  // and only a shift fitted to it bends the step towards the gradient (a floppy column twists
+  // along the cut step's direction at every radius, and the radius collapses).
+  bool fit_radius = false;
 
   while (true) {
     if (radius_ < 16.0 * std::numeric_limits<double>::epsilon() * coordinate)
@@ -266,7 +274,7 @@ Solver::Outcome Solver::newton_step() {
                           radius_, res_.relative, opt_.tolerance)};
     Eigen::VectorXd p;
     double length = 0.0;
-    if (const Outcome o = choose_step(sys, p, length); o.done) return o;
+    if (const Outcome o = choose_step(sys, fit_radius, p, length); o.done) return o;
     Trial trial;
     if (const Outcome o = try_direction(sys, p, trial); o.done) return o;
 
@@ -301,7 +309,7 @@ Solver::Outcome Solver::newton_step() {
         Eigen::VectorXd q;
         double q_length = 0.0;
         const double mu = mu_;
-        if (const Outcome o = choose_step(other, q, q_length); o.done) return o;
+        if (const Outcome o = choose_step(other, fit_radius, q, q_length); o.done) return o;
         Trial retry;
         if (const Outcome o = try_direction(other, q, retry); o.done) return o;
         if (retry.ok) {
@@ -313,6 +321,7 @@ Solver::Outcome Solver::newton_step() {
     }
     if (trial.ok) return take(std::move(trial), length);
     radius_ = 0.25 * std::min(radius_, trial.t * length);
+    fit_radius = true;
   }
 }
 
@@ -359,7 +368,7 @@ Solver::Outcome Solver::take(Trial&& trial, double length) {
   accept(std::move(trial.ev));
   // After a step shortened by halving the radius stays: the step met a contact or the hard
   // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
-  // sediments). "Used the radius" means at least half of it, as choose_step aims.
+  // sediments). "Used the radius" means at least half of it.
   if (trial.t == 1.0 && trial.rho > 0.75 && length >= 0.5 * radius_)
     radius_ = std::min(3.0 * radius_, opt_.max_step);
   else if (trial.t == 1.0 && trial.rho < 0.25)
@@ -367,14 +376,18 @@ Solver::Outcome Solver::take(Trial&& trial, double length) {
   return {};
 }
 
-Solver::Outcome Solver::choose_step(const System& sys, Eigen::VectorXd& p, double& length) {
-  // The smallest shift mu >= min_shift with H + mu D positive definite and |p(mu)| <= radius,
+Solver::Outcome Solver::choose_step(const System& sys, bool fit_radius, Eigen::VectorXd& p, double& length) {
+  // Without fit_radius: the first positive definite shift, from a quarter of the last accepted
+  // one up, so that mu falls to min_shift as H turns convex and an iteration costs one
+  // factorization. Fitting every step to the radius cost 3.6 factorizations per iteration on
+  // compaction steps and took no fewer iterations (bench/README.md).
+  // With fit_radius: the smallest shift mu >= min_shift with H + mu D positive definite and |p(mu)| <= radius,
   // p(mu) = -(H + mu D)^-1 g: the Newton step where H is convex and it fits, else a step of about
   // the radius, long along negative curvature (the Levenberg-Marquardt curve standing in for the
   // trust-region solution). mu is bracketed by values known too small (lo: not positive definite,
   // or a step too long) and too large (hi: a step shorter than the radius allows).
   double lo = 0.0, hi = std::numeric_limits<double>::infinity();
-  double mu = std::max(mu_, opt_.min_shift);
+  double mu = std::max(fit_radius ? mu_ : 0.25 * mu_, opt_.min_shift);
   bool have = false;
   Eigen::VectorXd best;
   double best_mu = 0.0, best_length = 0.0;
@@ -396,6 +409,13 @@ Solver::Outcome Solver::choose_step(const System& sys, Eigen::VectorXd& p, doubl
     if (step.size() != n_ || !step.allFinite())
       return {true, Termination::failure, fmt::format("non-finite Newton step (shift mu {:.3g})", mu)};
     const double l = step_length(step, sys.len);
+    if (!fit_radius) {
+      have = true;
+      best = step;
+      best_mu = mu;
+      best_length = l;
+      break;
+    }
     // Keep the longest step within the radius, else the shortest.
     if (!have || (l <= radius_ ? (best_length > radius_ || l > best_length) : l < best_length)) {
       have = true;

@@ -6,10 +6,12 @@
 // (studies/column/ has the numbers and pictures). Both facts are asserted here, with thresholds
 // set between the measured values (seed 1) and the opposite behaviour.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "oedo/build/initial_state.hpp"
@@ -100,11 +102,12 @@ TEST(Column, PaperStopRuleTwistsBeforeItBuckles) {
   }
 }
 
-// Measured (seed 1) at P/P_o = 1e-10: largest layer twist 48 degrees, tilt 1.24, bend 0.44, H = 5.36,
-// no negative Hessian eigenvalue. The load on one sphere, pi a^2 P = 5e-11 k (2a), is below the
-// round-off of the bond forces (bundles of 37 springs carrying up to 1 k (2a) each), so Newton ends
-// `stalled` at |F|max = 2e-10 (relative 3.9): a stationary point to round-off, which is what matters
-// here. An upright column that only twisted would have tilt ~0.
+// Measured (seed 1) at P/P_o = 1e-10: largest layer twist 49 degrees, tilt 0.49, bend 0.32, H = 5.47,
+// no negative Hessian eigenvalue (a Newton that fitted every step's shift to the trust radius
+// found another tipped minimum: twist 48 degrees, tilt 1.24, bend 0.44, H = 5.36). The load on one
+// sphere, pi a^2 P = 5e-11 k (2a), is below the round-off of the bond forces (bundles of 37 springs
+// carrying up to 1 k (2a) each), so Newton may end `stalled` at |F|max ~ 2e-10: a stationary point to
+// round-off, which is what matters here. An upright column that only twisted would have tilt ~0.
 TEST(Column, NewtonFindsNoStraightEquilibriumEvenWithoutLoad) {
   const Scene scene = column_scene({"solver.kind=newton"});
   const Model model = Model::from_scene(scene);
@@ -114,9 +117,11 @@ TEST(Column, NewtonFindsNoStraightEquilibriumEvenWithoutLoad) {
   ASSERT_LT(r.last.residual.force_max, 1e-9) << r.message;
   EXPECT_EQ(r.last.negative_modes, 0) << r.last.message;
   const ColumnShape c = shape(start, s);
-  EXPECT_GT(c.largest_layer_twist, 30.0 * kDegree);
-  EXPECT_GT(c.tilt, 0.5);
-  EXPECT_LT(c.height, 0.95 * (start.walls.top - start.walls.bottom));
+  const std::string seen = fmt::format("twist {:.1f} deg, tilt {:.3f}, bend {:.3f}, H {:.3f}", c.largest_layer_twist / kDegree,
+                                       c.tilt, c.bend, c.height);
+  EXPECT_GT(c.largest_layer_twist, 30.0 * kDegree) << seen;
+  EXPECT_GT(c.tilt, 0.25) << seen;
+  EXPECT_LT(c.height, 0.95 * (start.walls.top - start.walls.bottom)) << seen;
 }
 
 }  // namespace

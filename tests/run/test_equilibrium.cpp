@@ -172,11 +172,13 @@ TEST_P(SolversAgree, ExplicitStepperEndsNearTheNewtonEquilibrium) {
   // lambda) steps. With the default stability cap (alpha = 8.8e-4 = 0.3 / lambda_max) and s = 1e-9
   // the column (lambda = 0.2) needed 46 s. Gradient descent is stable for alpha < 2 / lambda_max; the
   // rotations move with beta = 2 alpha / (5 a^2) = 1.6 alpha, so alpha = 1 / lambda_max keeps every
-  // dof below that limit (1.6 < 2) and is 3.4 times faster. s = 1e-7 then takes 3e3 (tetrahedron) to
-  // 6e3 (column) steps and leaves the stepper about 1e-3 of the load response away.
+  // dof below that limit (1.6 < 2) and is 3.4 times faster. s = 1e-7 then took 3e3 (tetrahedron) to
+  // 6e3 (column) steps and left the stepper about 1e-3 of the load response away; from the column
+  // minimum that the cut-step Newton finds, the bound came to 1.01e-2 of the response (asked below:
+  // under 1e-2), so s = 5e-8.
   scene.solver.kind = SolverKind::explicit_stepper;
   scene.solver.explicit_alpha_max = 1.0 / sp.highest;
-  scene.solver.explicit_stop_displacement = 1e-7;
+  scene.solver.explicit_stop_displacement = 5e-8;
   const StepReport r = equilibrate(expl, model, 0.1, scene.solver);
   ASSERT_TRUE(r.settled) << r.message;
 
