@@ -21,7 +21,7 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
     return ev;
   }
   Assembly out(dofs.size, need);
-  ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_);
+  ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
   const CoreResult core = add_core_energy(state, dofs, model_, out, &contacts_.candidates(state), threads_);
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);
   ev.energy.core = core.energy;

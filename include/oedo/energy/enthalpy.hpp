@@ -5,6 +5,7 @@
 #include <Eigen/SparseCore>
 
 #include "oedo/energy/assembly.hpp"
+#include "oedo/energy/bond_groups.hpp"
 #include "oedo/energy/contact_list.hpp"
 #include "oedo/energy/dof_map.hpp"
 #include "oedo/model/model.hpp"
@@ -54,7 +55,8 @@ class Enthalpy {
   Model model_;
   double pressure_;
   int threads_;
-  mutable ContactList contacts_;  // a cache: evaluate() stays a function of the state alone
+  mutable ContactList contacts_;  // caches: evaluate() stays a function of the state alone
+  mutable BondGroups bond_groups_;
 };
 
 }  // namespace oedo

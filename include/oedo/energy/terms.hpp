@@ -5,15 +5,18 @@
 #include <vector>
 
 #include "oedo/energy/assembly.hpp"
+#include "oedo/energy/bond_groups.hpp"
 #include "oedo/energy/dof_map.hpp"
 #include "oedo/model/model.hpp"
 #include "oedo/model/state.hpp"
 
 namespace oedo {
 
-/// Harmonic springs between bonded pins: sum k (l - l_o)^2 / 2. `threads` > 1 splits the bonds
-/// (chunks.hpp: deterministic for a given count).
-double add_bond_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out, int threads = 1);
+/// Harmonic springs between bonded pins: sum k (l - l_o)^2 / 2. `threads` > 1 splits the bond
+/// pairs (chunks.hpp: deterministic for a given count). `groups`: a cache of the bonds grouped by
+/// pair, updated here (results do not depend on it); without, the grouping is done for this call.
+double add_bond_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out, int threads = 1,
+                       BondGroups* groups = nullptr);
 
 struct CoreResult {
   double energy = 0.0;
