@@ -3,6 +3,7 @@
 #include "cholmod_wrap.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 
 namespace oedo::detail {
@@ -134,7 +135,21 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
     }
   }
   for (auto& r : rows) std::sort(r.begin(), r.end());
-  if (a_ && rows == group_rows_ && group == group_) return false;
+  if (a_ && group == group_) {
+    // Contacts open and close from one iteration to the next: a pattern that only grows keeps
+    // the symbolic analysis, as long as the blocks held for absent contacts stay few.
+    std::size_t needed = 0, merged = 0;
+    std::vector<std::vector<int>> both(n_groups);
+    for (int g = 0; g < n_groups; ++g) {
+      std::set_union(rows[g].begin(), rows[g].end(), group_rows_[g].begin(), group_rows_[g].end(),
+                     std::back_inserter(both[g]));
+      needed += rows[g].size();
+      merged += both[g].size();
+    }
+    const bool within_slack = static_cast<double>(merged) <= kPatternSlack * static_cast<double>(needed);
+    if (within_slack && both == group_rows_) return false;
+    if (within_slack) rows = std::move(both);
+  }
 
   group_rows_ = std::move(rows);
   group_ = group;

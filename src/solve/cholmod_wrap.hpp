@@ -93,9 +93,11 @@ class UpperBlockMatrix {
   explicit UpperBlockMatrix(cholmod_common* c) : c_(c) {}
 
   /// h: the upper triangle is read, the lower ignored. group[d] = group of dof d, nondecreasing in
-  /// d. Returns true if the pattern changed (or was built for the first time): a new symbolic
-  /// analysis is then needed.
+  /// d. The pattern covers h's and grows by the blocks h adds, while it holds at most kPatternSlack
+  /// times the blocks h needs (else it is rebuilt to fit h). Returns true if the pattern changed
+  /// (or was built for the first time): a new symbolic analysis is then needed.
   bool update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group);
+  static constexpr double kPatternSlack = 1.25;
 
   /// A = S H S on unpinned rows and columns (S = diag(scale), or 1 if scale is empty), 1 on the
   /// diagonal of pinned ones, plus diag_add on the diagonal of unpinned ones.
