@@ -66,6 +66,9 @@ endif()
 # Benchmarks: commands that print tables; never part of the test suite.
 add_executable(bench_compaction bench/bench_compaction.cpp)
 target_link_libraries(bench_compaction PRIVATE oedo_core CLI11::CLI11)
+# One Newton minimization per stored snapshot, with the solver's own counters.
+add_executable(bench_newton bench/bench_newton.cpp)
+target_link_libraries(bench_newton PRIVATE oedo_core CLI11::CLI11)
 # The kernel benchmark times the Newton solver's private CHOLMOD wrapper too.
 add_executable(bench_kernels bench/bench_kernels.cpp)
 target_include_directories(bench_kernels PRIVATE src)

@@ -1,0 +1,66 @@
+// Benchmark of the Newton solver itself on real configurations: from each chosen snapshot of an
+// `oedo run` output, one minimization (one bond pass) at the run's next pressure, as a compaction
+// step starts. Prints the solver's counters (iterations, factorizations and how many were not
+// positive definite, symbolic analyses, evaluations) and the CPU time, so that a change to the
+// solver can be compared on identical starts, side by side with the binary before it.
+//   bench_newton --from compaction.h5 --snapshots 0,12,20,30,38,44
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <ctime>
+#include <sstream>
+
+#include "oedo/energy/enthalpy.hpp"
+#include "oedo/io/output_file.hpp"
+#include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/newton.hpp"
+
+namespace {
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"oedo Newton benchmark: one minimization per snapshot, at the run's next pressure"};
+  std::string from, snapshots = "0,20,40";
+  app.add_option("--from", from, "an oedo run output")->required();
+  app.add_option("--snapshots", snapshots, "comma-separated snapshot indices (not the last one)")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
+    const oedo::Model model = oedo::Model::from_scene(scene);
+    const int count = oedo::snapshot_count(from);
+    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
+                "not_pd", "anal", "evals", "cpu[s]", "outcome");
+    std::stringstream list(snapshots);
+    for (std::string item; std::getline(list, item, ',');) {
+      const int k = std::stoi(item);
+      if (k < 0 || k + 1 >= count)
+        throw std::runtime_error("--snapshots: " + item + " is not in [0, " + std::to_string(count - 2) + "]");
+      oedo::State state = oedo::read_snapshot(from, k);
+      const double p = oedo::read_snapshot_attributes(from, k + 1).at("pressure");
+      const oedo::DofMap dofs = oedo::DofMap::build(state, model);
+      const oedo::Enthalpy enthalpy(model, p * model.P_o, scene.solver.threads);
+      oedo::NewtonOptions options;
+      options.tolerance = scene.solver.tolerance;
+      options.max_iterations = scene.solver.max_iterations;
+      oedo::NewtonStatistics stats;
+      const double t0 = cpu_seconds();
+      const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
+      const double cpu = cpu_seconds() - t0;
+      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %9.3f  %s\n", k, p, dofs.size, s.iterations,
+                  stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations, cpu,
+                  s.message.substr(0, s.message.find(';')).c_str());
+      std::fflush(stdout);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_newton: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
