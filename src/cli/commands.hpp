@@ -2,8 +2,15 @@
 // The subcommands of `oedo`. Each registers its options on the app and runs through the library:
 // scene -> state -> enthalpy -> solver -> report -> file. No physics lives here.
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 
 namespace oedo::cli {
+
+/// A run that went through its whole protocol, but with steps that did not settle: the file is
+/// complete, and `oedo` exits 3 so that a script notices (the table and /steps say which steps).
+struct UnsettledSteps : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 void add_scene_command(CLI::App& app);
 void add_build_command(CLI::App& app);

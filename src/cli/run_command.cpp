@@ -1,9 +1,11 @@
 // `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
 // stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
 // every step. Ctrl-C stops after the current step; `--resume FILE` continues a stopped run and ends
-// with the same results, bit for bit, as a run never stopped.
+// with the same results, bit for bit, as a run never stopped. A finished run with unsettled steps
+// ends with UnsettledSteps (exit 3).
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -136,6 +138,13 @@ void run(const RunOptions& opt) {
   file->commit();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!opt.quiet) std::printf("# done: %.2f s wall, %.2f s CPU in the solver steps; wrote %s\n", wall, cpu_total, path.c_str());
+  // Over the whole file, so that a resumed run reports the steps of its earlier parts too.
+  const std::vector<double> settled = read_steps(path).at("settled");
+  const auto unsettled = std::count(settled.begin(), settled.end(), 0.0);
+  if (unsettled > 0)
+    throw UnsettledSteps(fmt::format("{} of {} pressure steps ended unsettled (not converged; their messages are in "
+                                     "the table, the column settled of /steps in {} is 0 for them)",
+                                     unsettled, settled.size(), path));
 }
 
 }  // namespace

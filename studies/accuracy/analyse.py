@@ -111,7 +111,7 @@ def main():
     for name, reps in runs.items():
         r0 = reps[0]
         group = r0.get("group", "sweep")
-        files = [os.path.join(OUT, "%s_r%s.h5" % (name, r["repeat"])) for r in reps if r["exit"] == "0"]
+        files = [os.path.join(OUT, "%s_r%s.h5" % (name, r["repeat"])) for r in reps if r["exit"] in ("0", "3")]
         if not files:
             results.append({"name": name, "group": group, "solver": r0["solver"], "knob": r0["knob"],
                             "value": r0["value"], "seed": r0["seed"], "exit": r0["exit"]})
@@ -131,7 +131,7 @@ def main():
             "name": name, "group": group, "solver": r0["solver"], "knob": r0["knob"], "value": r0["value"], "seed": r0["seed"],
             "exit": r0["exit"], "repeats": len(files), "identical_repeats": int(identical),
             "cpu_median_s": float(np.median(cpus)), "cpu_min_s": min(cpus), "cpu_max_s": max(cpus),
-            "process_cpu_s": float(np.median([float(r["process_cpu_s"]) for r in reps if r["exit"] == "0"])),
+            "process_cpu_s": float(np.median([float(r["process_cpu_s"]) for r in reps if r["exit"] in ("0", "3")])),
             "res_worst": float(np.max(res)), "res_median": float(np.median(res)),
             "force_rel_worst": float(np.max(force_rel)), "torque_rel_worst": float(np.max(torque_rel)),
             "steps_over_tol": int(np.sum(res > tol)) if tol == tol else "",

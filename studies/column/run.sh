@@ -12,7 +12,7 @@ mkdir -p "$OUT"
 run() {  # run NAME ARGS...: one oedo run into out/NAME.h5, its wall time logged
   local name="$1"; shift
   local t0=$(date +%s.%N)
-  "$OEDO" run -q "$@" -o "$OUT/$name.h5"
+  "$OEDO" run -q "$@" -o "$OUT/$name.h5" || [[ $? -eq 3 ]]  # 3: finished, some steps unsettled
   local t1=$(date +%s.%N)
   printf '%-26s %7.1f s   oedo run -q %s\n' "$name" "$(awk "BEGIN {print $t1 - $t0}")" "$*" | tee -a "$OUT/timings.txt"
 }

@@ -246,16 +246,16 @@ def main():
             problems.append("non-finite: " + nonfinite)
         if rc in (124, 137, 143):
             classes.append("hang")
-        elif rc != 0:
+        elif rc not in (0, 3):  # 3: finished, with unsettled steps (classified from /steps below)
             classes.append("crash")
         elif st is None:
             classes.append("crash")
-        if problems and not nonfinite and rc == 0:
+        if problems and not nonfinite and rc in (0, 3):
             classes.append("inconsistent")
         row["outcome"] = worst(classes)
         row["problems"] = "; ".join(problems)
         # the message: stderr for a crash, else the first step's '!' message, else the stop rule
-        if rc != 0 and err:
+        if rc not in (0, 3) and err:
             row["message"] = excerpt(err.splitlines()[-1])
         elif msgs:
             k = min(msgs)

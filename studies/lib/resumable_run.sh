@@ -17,11 +17,11 @@ oedo_run() {  # name file args...: run (or resume) one oedo run, skip it when do
   if [[ -e "$OUT/$name.done" ]]; then echo "# $name: done already"; return; fi
   t0=$(date +%s.%N)
   if [[ -e "$file" ]]; then
-    "$OEDO" run -q --resume "$file"
+    "$OEDO" run -q --resume "$file" || [[ $? -eq 3 ]]  # 3: finished, some steps unsettled (/steps says which)
     log_time "$name" "$t0" --resume "$file"
   else
     # shellcheck disable=SC2068
-    "$OEDO" run -q $@ -o "$file"
+    "$OEDO" run -q $@ -o "$file" || [[ $? -eq 3 ]]
     log_time "$name" "$t0" "$@"
   fi
   touch "$OUT/$name.done"

@@ -2,6 +2,7 @@
 // for bit (timing columns aside), and the same scene and seed give the same file content.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -104,6 +105,27 @@ TEST_F(Run, SameSceneAndSeedGiveSameResults) {
   ASSERT_EQ(oedo("run " + kScene + " -o " + a.string()), 0);
   ASSERT_EQ(oedo("run " + kScene + " -o " + b.string()), 0);
   expect_same_results(a, b);
+}
+
+// One Newton iteration per pass cannot settle a step: the run goes on to the end, writes the
+// whole file and exits 3 with a warning that counts the unsettled steps; a resumed run counts the
+// steps of its earlier part too.
+TEST_F(Run, UnsettledStepsEndTheRunWithExitCode3AndAWholeFile) {
+  const fs::path out = dir_ / "unsettled.h5", err = dir_ / "unsettled.err";
+  const std::string scene = kScene + " --set solver.max_iterations=1 --set solver.max_passes=1";
+  ASSERT_EQ(oedo("run -q " + scene + " --stop-after 2 -o " + out.string()), 0);
+  EXPECT_EQ(oedo("run -q --resume " + out.string(), err.string()), 3);
+  const auto steps = read_steps(out);
+  const std::size_t n = steps.at("settled").size();
+  ASSERT_GT(n, 2u);
+  EXPECT_EQ(snapshot_count(out), static_cast<int>(n) + 1);
+  const auto unsettled = std::count(steps.at("settled").begin(), steps.at("settled").end(), 0.0);
+  ASSERT_GT(unsettled, 2) << "the two steps before the resume are unsettled too";
+  EXPECT_NE(slurp(err).find(std::to_string(unsettled) + " of " + std::to_string(n) + " pressure steps ended unsettled"),
+            std::string::npos)
+      << slurp(err);
+  // A run whose steps all settle still exits 0.
+  EXPECT_EQ(oedo("run -q " + kScene + " -o " + (dir_ / "settled.h5").string()), 0);
 }
 
 TEST_F(Run, ResumeRefusesSceneOverrides) {
