@@ -2,11 +2,33 @@
 // printing is silenced: every status is turned into a FactorStatus and reported by the caller.
 #include "cholmod_wrap.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <iterator>
 #include <stdexcept>
 
 namespace oedo::detail {
+
+namespace {
+
+/// CHOLMOD as Debian builds it runs the loops of its supernodal factorization on
+/// CHOLMOD_OMP_NUM_THREADS = 4 OpenMP threads, whatever OMP_NUM_THREADS says. On this 2-core
+/// machine that meant 822155 futex calls in the 187 factorizations of one compaction step and 1.5x
+/// the CPU time of a serial CHOLMOD (bench/README.md). OpenMP regions inside a call stay serial
+/// (max-active-levels 0); the energy terms keep their own threads outside it.
+class SerialOpenMP {
+ public:
+  SerialOpenMP() : saved_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SerialOpenMP() { omp_set_max_active_levels(saved_); }
+  SerialOpenMP(const SerialOpenMP&) = delete;
+  SerialOpenMP& operator=(const SerialOpenMP&) = delete;
+
+ private:
+  int saved_;
+};
+
+}  // namespace
 
 CholmodCommon::CholmodCommon(bool ll) {
   cholmod_start(&common_);
@@ -48,6 +70,7 @@ CholmodFactor::~CholmodFactor() {
 }
 
 bool CholmodFactor::analyze(cholmod_sparse* a) {
+  const SerialOpenMP serial;
   if (l_) cholmod_free_factor(&l_, c_);
   l_ = cholmod_analyze(a, c_);
   return l_ != nullptr && c_->status >= CHOLMOD_OK;
@@ -56,6 +79,7 @@ bool CholmodFactor::analyze(cholmod_sparse* a) {
 FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
   c_->status = CHOLMOD_OK;
   if (!l_) return FactorStatus::fatal;
+  const SerialOpenMP serial;
   const int ok = cholmod_factorize(a, l_, c_);
   if (!ok || c_->status < CHOLMOD_OK) return FactorStatus::fatal;
   if (c_->status == CHOLMOD_NOT_POSDEF || l_->minor < l_->n)
@@ -64,6 +88,7 @@ FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
 }
 
 Eigen::VectorXd CholmodFactor::solve(const Eigen::VectorXd& b, int sys) {
+  const SerialOpenMP serial;
   CholmodDense rhs(c_, b);
   CholmodDense x(c_, cholmod_solve(sys, l_, rhs.get(), c_));
   if (!x.get()) return {};
