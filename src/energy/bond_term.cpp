@@ -47,13 +47,13 @@ struct PairSums {
     g_rot_j += s_j.cross(gb);  // B^T gb, B = -skew(s_j)
     if (!hessian) return;
     const Eigen::Vector3d v = u.cross(s_i), w = s_j.cross(u);
-    alpha += a;
-    alpha_i += a * s_i;
-    alpha_j += a * s_j;
-    alpha_ii += a * s_i.squaredNorm();
-    alpha_jj += a * s_j.squaredNorm();
-    alpha_ij += a * s_i.dot(s_j);
     const Eigen::Vector3d as_i = a * s_i, as_j = a * s_j, bu = b * u, bv = b * v;
+    alpha += a;
+    alpha_i += as_i;
+    alpha_j += as_j;
+    alpha_ii += as_i.dot(s_i);
+    alpha_jj += as_j.dot(s_j);
+    alpha_ij += as_i.dot(s_j);
     s_ii.noalias() += as_i * s_i.transpose();
     s_jj.noalias() += as_j * s_j.transpose();
     s_ji.noalias() += as_j * s_i.transpose();

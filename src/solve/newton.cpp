@@ -380,9 +380,9 @@ Solver::Outcome Solver::choose_step(const System& sys, bool fit_radius, Eigen::V
   // Without fit_radius: the first positive definite shift, from a quarter of the last accepted
   // one up, so that mu falls to min_shift as H turns convex and an iteration costs one
   // factorization. Fitting every step to the radius cost 3.6 factorizations per iteration on
-  // compaction steps and took no fewer iterations (bench/README.md).
-  // With fit_radius: the smallest shift mu >= min_shift with H + mu D positive definite and |p(mu)| <= radius,
-  // p(mu) = -(H + mu D)^-1 g: the Newton step where H is convex and it fits, else a step of about
+  // compaction steps and saved iterations only from some starts (bench/README.md).
+  // With fit_radius: the smallest shift mu >= min_shift with H + mu D positive definite and
+  // |p(mu)| <= radius, p(mu) = -(H + mu D)^-1 g: the Newton step where H is convex and it fits, else a step of about
   // the radius, long along negative curvature (the Levenberg-Marquardt curve standing in for the
   // trust-region solution). mu is bracketed by values known too small (lo: not positive definite,
   // or a step too long) and too large (hi: a step shorter than the radius allows).

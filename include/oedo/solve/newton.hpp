@@ -23,10 +23,13 @@ namespace oedo {
 /// Trust-region Newton with a shifted Hessian: each step solves (H + mu D) p = -g on the dofs left
 /// after pinning the three global translations, with a shift mu >= min_shift that makes H + mu D
 /// positive definite (tried from a quarter of the last accepted mu upward, times 10 per failure),
-/// and cuts p to |p| <= radius (so the pure Newton step where H is convex and the step fits). D_ii = max(|H_ii|, diagonal_floor * kappa * m_i), kappa the median
-/// of |H_ii| / m_i, m_i the squared length of dof i (1 for translations and walls, a^2 for
-/// rotations, L^2 for the box strain). |p| = max_i |p_i| sqrt(m_i): the largest move of a sphere,
-/// wall, pin (a |rotation|) or box face (L |strain|), in simulation lengths.
+/// and cuts p to |p| <= radius (so the pure Newton step where H is convex and the step fits). Once
+/// a step is refused within an iteration, mu is instead fitted to the shrunken radius (the
+/// Levenberg-Marquardt curve, which turns the step towards steepest descent). D_ii = max(|H_ii|,
+/// diagonal_floor * kappa * m_i), kappa the median of |H_ii| / m_i, m_i the squared length of dof i
+/// (1 for translations and walls, a^2 for rotations, L^2 for the box strain). |p| = max_i |p_i|
+/// sqrt(m_i): the largest move of a sphere, wall, pin (a |rotation|) or box face (L |strain|), in
+/// simulation lengths.
 struct NewtonOptions {
   /// Stop when Residual::relative <= tolerance at an accepted (or the starting) state.
   double tolerance = 1e-10;
@@ -40,7 +43,7 @@ struct NewtonOptions {
   double min_shift = 1e-10;
   /// No positive definite H + mu D with mu <= max_shift ends the solve as Termination::stalled.
   double max_shift = 1e12;
-  /// When H + mu D is not positive definite: mu = max(10 mu,
+  /// When H + mu D is not positive definite and no larger mu is known to work: mu = max(10 mu,
   /// indefinite_shift).
   double indefinite_shift = 1e-6;
   /// D_ii is at least diagonal_floor * kappa * m_i: a dof nothing resists yet (a wall short of
