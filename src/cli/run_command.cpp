@@ -1,8 +1,8 @@
 // `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
 // stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
-// every step. Ctrl-C stops after the current step; `--resume FILE` continues a stopped run and ends
-// with the same results, bit for bit, as a run never stopped. A finished run with unsettled steps
-// ends with UnsettledSteps (exit 3).
+// every step. Ctrl-C stops after the current step (a second one at once); `--resume FILE` continues
+// a stopped run and ends with the same results, bit for bit, as a run never stopped. A finished run
+// with unsettled steps ends with UnsettledSteps (exit 3).
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,7 +26,19 @@ namespace oedo::cli {
 namespace {
 
 std::atomic<bool> g_stop_requested{false};
-extern "C" void request_stop(int) { g_stop_requested = true; }
+// The first Ctrl-C (or SIGTERM) stops after the current pressure; a second one leaves at once. The
+// file at the output path then holds the checkpoint of the last finished pressure, as after a
+// kill, so --resume goes on from there. Only async-signal-safe calls here.
+extern "C" void request_stop(int signal) {
+  if (g_stop_requested.exchange(true)) {
+    static const char now[] = "\n# interrupted within a pressure step: the file holds the steps before it; "
+                              "continue with oedo run --resume FILE\n";
+    (void)!write(STDERR_FILENO, now, sizeof now - 1);
+    _exit(128 + signal);
+  }
+  static const char later[] = "\n# stopping after the current pressure step (again to stop at once)\n";
+  (void)!write(STDERR_FILENO, later, sizeof later - 1);
+}
 
 struct RunOptions {
   SceneInput input;
@@ -66,6 +78,9 @@ void print_row(const StepReport& r) {
 }
 
 void run(const RunOptions& opt) {
+  // Before the file exists: a signal that arrives once it does is always this run's to handle.
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
   Scene scene;
   State state;
   std::optional<OutputFile> file;
@@ -95,8 +110,6 @@ void run(const RunOptions& opt) {
   const std::vector<double> pressures = pressure_steps(scene.pressure);
   const bool terminal = isatty(STDERR_FILENO) && !opt.quiet;
 
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
   if (!opt.quiet) {
     std::printf("# oedo run: N = %d, %zu pressure steps from %g to %g P_o, %s solver, writing %s%s\n", state.size(),
                 pressures.size(), pressures.front(), pressures.back(),

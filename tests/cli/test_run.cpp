@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +14,9 @@
 #include <string>
 
 #include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "oedo/io/output_file.hpp"
 
@@ -126,6 +130,51 @@ TEST_F(Run, UnsettledStepsEndTheRunWithExitCode3AndAWholeFile) {
       << slurp(err);
   // A run whose steps all settle still exits 0.
   EXPECT_EQ(oedo("run -q " + kScene + " -o " + (dir_ / "settled.h5").string()), 0);
+}
+
+// Ctrl-C twice within a pressure step leaves at once (exit 130, a line on stderr); the file at the
+// output path holds the checkpoint before that step, from which --resume ends exactly as a run that
+// was never interrupted. The step is a long explicit one (20000 capped steps, about a second).
+TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
+  const std::vector<std::string> args = {
+      "run", "-q", "--solver", "explicit", "--set", "system.N=16", "--set", "initial.N_a=8", "--set",
+      "system.n_t=60", "--set", "pressure.P_1=0.1", "--set", "pressure.P_max=0.1", "--set",
+      "solver.explicit_stop_displacement=1e-12", "--set", "solver.explicit_max_steps=20000"};
+  std::string joined;
+  for (const auto& a : args) joined += a + " ";
+  const fs::path whole = dir_ / "whole.h5", cut = dir_ / "cut.h5", err = dir_ / "cut.err";
+  ASSERT_EQ(oedo(joined + "-o " + whole.string()), 3);  // the capped step is unsettled: exit 3
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(err.c_str(), "w", stderr);
+    std::vector<std::string> all = args;
+    all.insert(all.begin(), "oedo");
+    all.push_back("-o");
+    all.push_back(cut.string());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(OEDO_BINARY, argv.data());
+    _exit(127);
+  }
+  // The path appears with the first checkpoint (snapshot 0), just before the step starts.
+  for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
+  ASSERT_TRUE(fs::exists(cut));
+  kill(pid, SIGINT);
+  usleep(50000);  // let the first be handled: a second one pending with it would merge into one
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(err);
+  EXPECT_NE(slurp(err).find("interrupted within a pressure step"), std::string::npos) << slurp(err);
+  EXPECT_EQ(snapshot_count(cut), 1) << "only the start was checkpointed";
+
+  EXPECT_EQ(oedo("run -q --resume " + cut.string()), 3);
+  expect_same_results(whole, cut);
 }
 
 TEST_F(Run, ResumeRefusesSceneOverrides) {
