@@ -22,9 +22,18 @@ std::vector<Partial> run_in_chunks(int threads, std::size_t items, Assembly& out
   cut[0] = 0;
   for (int t = 1; t < threads; ++t) cut[t] = std::max(cut[t - 1], split(items * t / threads));
   std::vector<Partial> partial(threads);
-  std::vector<Assembly> local(threads, Assembly(static_cast<int>(out.gradient.size()), out.need));
+  std::vector<Assembly> local(threads, Assembly(0, Need::value));
+  // Each thread works on its own stack copies and stores them once at the end: the elements of
+  // `partial` and `local` share cache lines, and a kernel that adds to them per bond (an energy
+  // sum, a triplet vector's end pointer) made two threads slower than one.
 #pragma omp parallel for schedule(static, 1) num_threads(threads)
-  for (int t = 0; t < threads; ++t) body(cut[t], cut[t + 1], local[t], partial[t]);
+  for (int t = 0; t < threads; ++t) {
+    Assembly mine(static_cast<int>(out.gradient.size()), out.need);
+    Partial sum{};
+    body(cut[t], cut[t + 1], mine, sum);
+    local[t] = std::move(mine);
+    partial[t] = sum;
+  }
   for (int t = 0; t < threads; ++t) out.merge(std::move(local[t]));
   return partial;
 }
