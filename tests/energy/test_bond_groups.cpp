@@ -7,26 +7,15 @@
 #include <set>
 #include <tuple>
 
-#include "oedo/build/initial_state.hpp"
 #include "oedo/energy/bond_groups.hpp"
 #include "oedo/energy/enthalpy.hpp"
+#include "support/small_sediment.hpp"
 
 namespace oedo {
 namespace {
 
-struct Sediment {
-  Model model;
-  State state;
-};
-
-Sediment small_sediment() {
-  Scene scene;
-  scene.system.N = 64;
-  scene.box.Lx = scene.box.Ly = 5.5;
-  Sediment s{Model::from_scene(scene), {}};
-  s.state = build_initial_state(scene, s.model);
-  return s;
-}
+using testing::small_sediment;
+using Sediment = testing::SmallSediment;
 
 TEST(BondGroups, EveryBondSitsInOneContiguousGroupOfItsPair) {
   const Sediment s = small_sediment();

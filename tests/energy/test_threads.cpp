@@ -2,26 +2,14 @@
 // repeat bit for bit; across counts they agree to round-off (only the order of the sums changes).
 #include <gtest/gtest.h>
 
-#include "oedo/build/initial_state.hpp"
 #include "oedo/energy/enthalpy.hpp"
+#include "support/small_sediment.hpp"
 
 namespace oedo {
 namespace {
 
-/// A small fresh sediment in a bulk box with its strain free: bonds, rotations, contacts, box.
-struct Sediment {
-  Model model;
-  State state;
-};
-
-Sediment small_sediment() {
-  Scene scene;
-  scene.system.N = 64;
-  scene.box.Lx = scene.box.Ly = 5.5;
-  Sediment s{Model::from_scene(scene), {}};
-  s.state = build_initial_state(scene, s.model);
-  return s;
-}
+using testing::small_sediment;
+using Sediment = testing::SmallSediment;
 
 Evaluation evaluate(const Sediment& s, int threads) {
   return Enthalpy(s.model, 0.3 * s.model.P_o, threads).evaluate(s.state, DofMap::build(s.state, s.model), Need::hessian);
