@@ -125,7 +125,7 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
     PairMatrix hess;
     for (std::size_t n = begin; n < end; ++n) {
       const BondGroups::Pair& pair = pairs[n];
-      const Eigen::Vector3d c = state.separation(Bond{pair.i, 0, pair.j, 0, pair.image});
+      const Eigen::Vector3d c = state.separation(pair.i, pair.j, pair.image);
       PairSums sums;
       for (int u = pair.begin; u < pair.end; ++u) {
         const Eigen::Vector3d s_i = model.a * (rotation[pair.i] * state.pin(pair.i, pins[u].p));

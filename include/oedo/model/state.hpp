@@ -3,6 +3,7 @@
 // body frame; their world position is x_i + a R(q_i) u.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <vector>
 
 #include "oedo/model/bonds.hpp"
@@ -38,13 +39,15 @@ struct State {
   const Eigen::Vector3d& pin(int sphere, int p) const {
     return pins[static_cast<std::size_t>(sphere) * pins_per_sphere + p];
   }
-  /// Centre separation of a bond's partners, x_j + image L - x_i.
-  Eigen::Vector3d separation(const Bond& b) const {
-    Eigen::Vector3d d = position[b.j] - position[b.i];
+  /// Centre separation x_j + image L - x_i of sphere i and that periodic image of sphere j.
+  Eigen::Vector3d separation(int i, int j, const std::array<int, 3>& image) const {
+    Eigen::Vector3d d = position[j] - position[i];
     for (int c = 0; c < 3; ++c)
-      if (box.periodic(c)) d[c] += b.image[c] * box.length[c];
+      if (box.periodic(c)) d[c] += image[c] * box.length[c];
     return d;
   }
+  /// Centre separation of a bond's partners.
+  Eigen::Vector3d separation(const Bond& b) const { return separation(b.i, b.j, b.image); }
   /// Pin offset from the sphere centre in the world frame, a R u.
   Eigen::Vector3d pin_offset(int sphere, int p, double a) const {
     return a * (orientation[sphere] * pin(sphere, p));
