@@ -18,6 +18,13 @@ for s in 1 2; do
   for e in 0.04 4 9 360 10000; do CASE[fig8_Ed${e}_s$s]="--set seed=$s --set bonds.fragility=$e"; done
 done
 CASE[slab_Ed9_s1]="--set seed=1 --set bonds.fragility=9 --set loading.model=slab"
+# Cases whose bond passes (0.04) or slab membership (slab) cycle without a fixed point from some
+# pressure on: the pass count is capped at 40, so such a step ends unsettled (flagged in /steps) in
+# the state of its 40th converged minimization instead of costing 500 passes (17-19 CPU minutes).
+for s in 1 2; do
+  CASE[fig8_Ed0.04_cap40_s$s]="--set seed=$s --set bonds.fragility=0.04 --set solver.max_passes=40"
+done
+CASE[slab_Ed9_cap40_s1]="--set seed=1 --set bonds.fragility=9 --set loading.model=slab --set solver.max_passes=40"
 CASE[fig5_Ed1_N256_nt200]="--set bonds.fragility=1 --set system.N=256"
 CASE[fig5_Ed1_N512_nt200]="--set bonds.fragility=1 --set system.N=512"
 # theta_min scaled as 0.2 sqrt(200 / n_t): the same pin coverage as the default (n_t = 400 at 0.2 jams).
@@ -25,7 +32,7 @@ CASE[fig5_Ed1_N512_nt300]="--set bonds.fragility=1 --set system.N=512 --set syst
 CASE[fig5_Ed1_N512_nt400]="--set bonds.fragility=1 --set system.N=512 --set system.n_t=400 --set system.theta_min=0.1414"
 ORDER="fig8_Ed9_s1 fig8_Ed0.04_s1 fig8_Ed4_s1 fig8_Ed360_s1 fig8_Ed10000_s1 slab_Ed9_s1 fig5_Ed1_N512_nt200
 fig5_Ed1_N256_nt200 fig5_Ed1_N512_nt300 fig5_Ed1_N512_nt400 fig8_Ed9_s2 fig8_Ed0.04_s2 fig8_Ed4_s2 fig8_Ed360_s2
-fig8_Ed10000_s2"
+fig8_Ed10000_s2 fig8_Ed0.04_cap40_s1 fig8_Ed0.04_cap40_s2 slab_Ed9_cap40_s1"
 
 # shellcheck source=../lib/resumable_run.sh
 source "$HERE/../lib/resumable_run.sh"
