@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
   app.add_option("--from", from, "an oedo run output")->required();
   app.add_option("--snapshots", snapshots, "comma-separated snapshot indices (not the last one)")
       ->capture_default_str();
+  bool zero_modes = false;
+  app.add_flag("--zero-modes", zero_modes,
+               "count the final Hessian's near-zero modes, as a lone minimize_newton does (a compaction step's "
+               "passes do not; it counts once per step)");
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -49,6 +53,7 @@ int main(int argc, char** argv) {
       oedo::NewtonOptions options;
       options.tolerance = scene.solver.tolerance;
       options.max_iterations = scene.solver.max_iterations;
+      options.count_zero_modes = zero_modes;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);

@@ -41,6 +41,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   NewtonOptions o;
   o.tolerance = solver.tolerance;
   o.max_iterations = solver.max_iterations;
+  o.count_zero_modes = false;  // equilibrate counts them once, after the pass that changed nothing
   MinimizeSummary finish = minimize_newton(state, dofs, enthalpy, o);
   finish.evaluations += approach_evaluations;
   return finish;
@@ -93,6 +94,11 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
       if (!pass.changed() && !slab_changed) {
         r.settled = r.last.termination == Termination::converged;
         r.message = r.last.message;
+        if (solver.kind == SolverKind::newton) {
+          r.last.zero_modes =
+              count_zero_modes(state, DofMap::build(state, model), Enthalpy(model, pressure, solver.threads), {});
+          r.message += fmt::format("; zero modes: {}", r.last.zero_modes);
+        }
         break;
       }
     }

@@ -175,6 +175,7 @@ class Solver {
     Evaluation ev;
   };
   Outcome newton_step();
+  InertiaCount inertia_count() const { return opt_.count_zero_modes ? InertiaCount::all : InertiaCount::negative; }
   /// The largest ratio, over dofs, of a residual to tolerance plus its round-off floor (newton.hpp):
   /// <= 1 when the state is as converged as double precision allows. Sets res_.floor and res_.floor_ratio.
   double roundoff_floor_ratio();
@@ -506,11 +507,12 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
   if (certify && n_ > 0) {
     if (!inertia_.ok) {
       const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
-      inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor);
+      inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, nullptr,
+                                 inertia_count());
     }
     if (inertia_.ok) {
       s.negative_modes = inertia_.negative;
-      statistics.near_zero_modes = inertia_.near_zero;
+      statistics.near_zero_modes = inertia_.near_zero;  // -1 when not counted
       s.certified = t == Termination::converged && inertia_.negative == 0;
       message += fmt::format("; Hessian: {}", inertia_.message);
       if (t == Termination::converged)
@@ -525,7 +527,8 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
     s.certified = t == Termination::converged;
   }
   if (certify || iterations_ > 0) statistics.pinned_modes = dofs_.translation.empty() ? 0 : 3;
-  s.zero_modes = statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
+  s.zero_modes = certify && n_ > 0 && !opt_.count_zero_modes ? -1
+                                                   : statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
   statistics.final_shift = mu_;
   s.message = std::move(message);
   s.seconds = cpu_seconds() - t0_;
@@ -602,7 +605,8 @@ MinimizeSummary Solver::run() {
       Eigen::VectorXd direction;
       if (n_ > 0) {
         const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
-        inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, &direction);
+        inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, &direction,
+                                   inertia_count());
       }
       if (inertia_.ok && inertia_.negative > 0 && statistics.saddle_escapes < opt_.max_saddle_escapes &&
           iterations_ < opt_.max_iterations && escape_saddle(direction)) {
@@ -629,6 +633,21 @@ MinimizeSummary Solver::run() {
 }
 
 }  // namespace
+
+int count_zero_modes(const State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options) {
+  if (dofs.size == 0) return 0;
+  Evaluation ev;
+  try {
+    ev = enthalpy.evaluate(state, dofs, Need::hessian);
+  } catch (const std::exception&) {
+    return -1;
+  }
+  if (!ev.feasible || !non_finite(ev, dofs).empty()) return -1;
+  const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev.triplets, dofs.size);
+  const Inertia inertia = hessian_inertia(h, options.certify_shift, pin_translations(h, dofs), options.certify_floor);
+  if (!inertia.ok) return -1;
+  return (dofs.translation.empty() ? 0 : 3) + inertia.near_zero;
+}
 
 MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                 const NewtonOptions& options, NewtonStatistics* statistics) {

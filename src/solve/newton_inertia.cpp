@@ -2,6 +2,8 @@
 // counted from the signs of D in CHOLMOD's simplicial LDL^T (Sylvester's law of inertia), and a
 // direction of negative curvature read off the same factor. The scaling makes the threshold
 // relative to each dof's own stiffness, so a stiff barrier elsewhere cannot hide a soft saddle.
+// A supernodal LL^T of S H S + shift I goes first: where it exists there is no eigenvalue below
+// -shift (the usual outcome at a minimum), and it costs a tenth of a simplicial LDL^T.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,7 +16,7 @@ namespace oedo {
 namespace {
 
 struct Pivots {
-  detail::FactorStatus status;
+  detail::FactorStatus status = detail::FactorStatus::ok;
   int negative = 0;
   int most_negative = -1;  ///< column of L (permuted order) with the smallest D
 };
@@ -43,7 +45,7 @@ Pivots count_pivots(detail::CholmodFactor& factor, detail::UpperBlockMatrix& a) 
 }  // namespace
 
 Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift, const std::vector<char>& pinned,
-                        double floor, Eigen::VectorXd* negative_direction) {
+                        double floor, Eigen::VectorXd* negative_direction, InertiaCount count) {
   Inertia out;
   const int n = static_cast<int>(hessian.rows());
   if (hessian.cols() != n || (!pinned.empty() && static_cast<int>(pinned.size()) != n) || !(shift > 0.0) ||
@@ -78,6 +80,33 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   std::vector<int> group(n);
   for (int d = 0; d < n; ++d) group[d] = d;
 
+  // S H S + shift I positive definite <=> no eigenvalue of S H S below -shift.
+  bool no_negative = false;
+  {
+    detail::CholmodCommon ll(true);
+    detail::UpperBlockMatrix a(ll.get());
+    a.update_pattern(hessian, group);
+    detail::CholmodFactor factor(ll.get());
+    if (!factor.analyze(a.get())) {
+      out.message = "hessian_inertia: CHOLMOD analysis failed";
+      return out;
+    }
+    a.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, shift));
+    const detail::FactorStatus status = factor.factorize(a.get());
+    if (status == detail::FactorStatus::fatal) {
+      out.message = "hessian_inertia: CHOLMOD LL' factorization failed";
+      return out;
+    }
+    no_negative = status == detail::FactorStatus::ok;
+  }
+  if (no_negative && count == InertiaCount::negative) {
+    out.ok = true;
+    out.negative = 0;
+    out.message = fmt::format("no negative eigenvalue (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
+                              shift);
+    return out;
+  }
+
   detail::CholmodCommon common(false);
   detail::UpperBlockMatrix a(common.get());
   a.update_pattern(hessian, group);
@@ -96,17 +125,27 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
     return p.status == detail::FactorStatus::ok;
   };
 
+  // The negative pivots of S H S + shift I count the eigenvalues below -shift (none where the LL'
+  // existed); those of S H S - shift I the ones below +shift.
   Pivots below, negative;
-  if (!factor_at(-shift, below) || !factor_at(shift, negative)) {
+  // The +shift factor goes last: the negative direction is read off it.
+  const bool factored = (count == InertiaCount::negative || factor_at(-shift, below)) &&
+                        (no_negative || factor_at(shift, negative));
+  if (!factored) {
     out.message = "hessian_inertia: CHOLMOD LDL' factorization failed";
     return out;
   }
   out.ok = true;
   out.negative = negative.negative;
-  out.near_zero = below.negative - negative.negative;
-  out.positive = n - n_pinned - below.negative;
-  out.message = fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
-                            out.negative, out.near_zero, out.positive, shift);
+  if (count == InertiaCount::all) {
+    out.near_zero = below.negative - negative.negative;
+    out.positive = n - n_pinned - below.negative;
+    out.message = fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
+                              out.negative, out.near_zero, out.positive, shift);
+  } else {
+    out.message = fmt::format("{} negative eigenvalues (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
+                              out.negative, shift);
+  }
 
   if (negative_direction && negative.negative > 0) {
     // v^T (S H S + shift I) v = D_kk < 0 for v = P^T L^-T e_k.

@@ -76,6 +76,11 @@ struct NewtonOptions {
   /// many times. 0 reports the saddle (certified false) without trying to leave it.
   int max_saddle_escapes = 20;
   double escape_step = 0.05;
+  /// Count the near-zero modes of the final Hessian (MinimizeSummary::zero_modes). Certification
+  /// needs only the negative ones; counting the rest costs a simplicial LDL^T, several times a
+  /// Newton iteration on a dense sediment, so a caller that minimizes again at once (the bond
+  /// passes of one pressure) counts once at the end with count_zero_modes() instead.
+  bool count_zero_modes = true;
 
   /// Round-off floor factor (see the file comment): a force is ten to twenty floating-point
   /// operations deep, each adding an eps of its largest operand. Measured where Newton's trust
@@ -110,10 +115,16 @@ struct NewtonStatistics {
 /// `dofs` must be built for `state`. The start must be feasible (else failure, state untouched).
 /// certified = converged and no negative mode; negative_modes is also set after max_iterations or
 /// stalled (-1 after a failure). zero_modes = the pinned global translations (3) + the near-zero
-/// modes of the final Hessian (rattlers, unresisted spins, floppy clusters).
+/// modes of the final Hessian (rattlers, unresisted spins, floppy clusters); -1 when
+/// options.count_zero_modes is false.
 /// `seconds` is process CPU time (CLOCK_PROCESS_CPUTIME_ID, so BLAS threads count too).
 MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                 const NewtonOptions& options, NewtonStatistics* statistics = nullptr);
+
+/// The zero modes minimize_newton reports with count_zero_modes = true, at `state`: the pinned
+/// global translations (3 for N >= 1) plus the eigenvalues of the final Hessian within
+/// +-options.certify_shift. -1 if the count failed (a non-finite Hessian, a CHOLMOD failure).
+int count_zero_modes(const State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options);
 
 /// Inertia of a symmetric matrix relative to a threshold, from CHOLMOD's simplicial LDL^T of
 /// S H S +- shift I, S_ii = max(|H_ii|, floor * median |H_jj|)^-1/2 (median over unpinned nonzero
@@ -127,12 +138,16 @@ struct Inertia {
   std::string message;
 };
 
+/// What hessian_inertia counts: every class, or the negative eigenvalues only (near_zero and
+/// positive stay -1). At a minimum the latter is one supernodal LL^T, about a tenth of the cost.
+enum class InertiaCount { all, negative };
+
 /// hessian: symmetric, of which the upper triangle is read (Evaluation::hessian's both triangles
 /// will do); pinned: empty or one flag per row.
 /// If negative_direction is given and negative > 0, it receives v with v^T H v < 0 (zero on
 /// pinned rows), from the most negative pivot: v = S P^T L^-T e_k.
 Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift,
                         const std::vector<char>& pinned = {}, double floor = 1e-4,
-                        Eigen::VectorXd* negative_direction = nullptr);
+                        Eigen::VectorXd* negative_direction = nullptr, InertiaCount count = InertiaCount::all);
 
 }  // namespace oedo
