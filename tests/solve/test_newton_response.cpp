@@ -205,5 +205,28 @@ TEST(NewtonResponse, RattlerBesideTheTetrahedronIsAZeroModeAndStaysPut) {
               r.seconds);
 }
 
+TEST(NewtonResponse, ZeroModesCountedAfterwardsMatchTheMinimizationsOwnCount) {
+  const Tetrahedron tet = bonded_tetrahedron(true);
+  const Model& m = tet.model;
+  const DofMap dofs = DofMap::build(tet.state, m);
+  const Enthalpy enthalpy(m, 1e-4 * m.P_o);
+  NewtonOptions counting;
+  counting.tolerance = 1e-9;
+  NewtonOptions deferred = counting;
+  deferred.count_zero_modes = false;
+  State a = tet.state, b = tet.state;
+  NewtonStatistics stats;
+  const MinimizeSummary ra = minimize_newton(a, dofs, enthalpy, counting, &stats);
+  const MinimizeSummary rb = minimize_newton(b, dofs, enthalpy, deferred);
+  ASSERT_TRUE(ra.certified) << ra.message;
+  // The count does not steer the minimization: same path, same certificate, the count left out.
+  EXPECT_TRUE(rb.certified) << rb.message;
+  EXPECT_EQ(rb.iterations, ra.iterations);
+  EXPECT_EQ(rb.negative_modes, 0);
+  EXPECT_EQ(rb.zero_modes, -1);
+  EXPECT_GE(ra.zero_modes, 7) << ra.message;
+  EXPECT_EQ(count_zero_modes(b, dofs, enthalpy, deferred), ra.zero_modes);
+}
+
 }  // namespace
 }  // namespace oedo

@@ -126,6 +126,46 @@ TEST(NewtonInertia, PositiveDefiniteMatrixIsCertified) {
   EXPECT_EQ(in.positive, 3);
 }
 
+TEST(NewtonInertia, NegativeOnlyCountAgreesWithTheFullOneAndSkipsTheRest) {
+  // Indefinite: the LL' fails, the LDL' counts and points along the negative mode as before.
+  Eigen::MatrixXd m(4, 4);
+  m << 4, 1, 0, 0,  //
+      1, 2, 1.9, 0,  //
+      0, 1.9, 1, 0,  //
+      0, 0, 0, 3;
+  Eigen::VectorXd v;
+  Inertia in = hessian_inertia(sparse(m), 1e-9, {}, 1e-4, &v, InertiaCount::negative);
+  ASSERT_TRUE(in.ok) << in.message;
+  EXPECT_EQ(in.negative, 1);
+  EXPECT_EQ(in.near_zero, -1);
+  EXPECT_EQ(in.positive, -1);
+  ASSERT_EQ(v.size(), 4);
+  EXPECT_LT(v.dot(m * v), 0.0);
+  // Semidefinite (a free chain translation, a rattler): no negative mode, the zero ones not counted.
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(5, 5);
+  z.block<3, 3>(0, 0) << 1, -1, 0, -1, 2, -1, 0, -1, 1;
+  z(4, 4) = 1e6;
+  in = hessian_inertia(sparse(z), 1e-9, {}, 1e-4, nullptr, InertiaCount::negative);
+  ASSERT_TRUE(in.ok) << in.message;
+  EXPECT_EQ(in.negative, 0);
+  EXPECT_EQ(in.near_zero, -1);
+  // A negative eigenvalue just below the threshold is still caught (the LL' is of S H S + shift I).
+  // The tiny diagonal is scaled by floor * median = 1e-4, so -2e-13 reads as -2e-9.
+  Eigen::MatrixXd d = Eigen::MatrixXd::Identity(3, 3);
+  d(1, 1) = -2e-13;
+  in = hessian_inertia(sparse(d), 1e-9, {}, 1e-4, nullptr, InertiaCount::negative);
+  ASSERT_TRUE(in.ok) << in.message;
+  EXPECT_EQ(in.negative, 1);
+  d(1, 1) = -0.5e-13;
+  in = hessian_inertia(sparse(d), 1e-9, {}, 1e-4, nullptr, InertiaCount::negative);
+  ASSERT_TRUE(in.ok) << in.message;
+  EXPECT_EQ(in.negative, 0);
+  in = hessian_inertia(sparse(d), 1e-9);
+  ASSERT_TRUE(in.ok) << in.message;
+  EXPECT_EQ(in.negative, 0);
+  EXPECT_EQ(in.near_zero, 1);
+}
+
 TEST(NewtonInertia, ZeroModesAreCountedApartAndPinnedRowsRemoved) {
   // A free translation (Laplacian of a chain: eigenvalue 0 along (1,1,1)), a rattler (zero row),
   // and a stiff dof; pinning one chain dof removes the translation.
