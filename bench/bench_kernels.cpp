@@ -1,6 +1,6 @@
 // Benchmark of the kernels one Newton iteration is made of, on real configurations: enthalpy value,
 // gradient and Hessian evaluations (with ns per bond and per contact), the triplets-to-matrix step,
-// CHOLMOD's symbolic analysis and numeric factorization. Prints one table row per state, each time a
+// CHOLMOD's symbolic analysis and numeric factorization (with its flop rate). Prints one table row per state, each time a
 // median over --repeat runs.
 //   bench_kernels                         the default scene's fresh sediment
 //   bench_kernels --from compaction.h5 --snapshots 1,20,40,61
@@ -43,6 +43,7 @@ struct Row {
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double factor_nnz = 0.0;  ///< nonzeros of L
+  double flops = 0.0;       ///< of one numeric factorization, CHOLMOD's count from the analysis
 };
 
 /// CHOLMOD's fill-reducing ordering: "default" (its own choice: AMD, METIS if AMD fills badly), or
@@ -92,22 +93,24 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   factor.analyze(matrix.get());
   row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
   row.factor_nnz = static_cast<double>(common.get()->lnz);
+  row.flops = common.get()->fl;
   return row;
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f\n",
               r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
-              r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz);
+              r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
+              r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0);
   std::fflush(stdout);
 }
 
