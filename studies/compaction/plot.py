@@ -2,7 +2,7 @@
 """Compaction figures from out/<case>.h5: fig8_pressure_phi.png (P against phi, log-log, every
 fragility, with the paper's slopes 4.4 and 1.7 for reference), fig9_breakage.png (bonds broken per
 step and bonds per sphere against P), fig5_independence.png (E_d/E_o = 1 at two N and three n_t),
-slab_vs_piston.png. Run: /usr/bin/python3 studies/compaction/plot.py
+slab_vs_piston.png, core_stiffness.png. Run: /usr/bin/python3 studies/compaction/plot.py
 """
 import glob
 import os
@@ -29,6 +29,16 @@ def fragility(name):
     return float(name.split("_Ed")[1].split("_")[0])
 
 
+def variant(name):
+    """What a case changes besides E_d/E_o and the seed: 'cap40' (solver.max_passes = 40), 'c1'
+    (c_core = 1), or ''."""
+    return " ".join(name.split("_")[2:-1])
+
+
+# Cases that answer another question than Fig. 8's (a solver or model check of one of its curves).
+NOT_IN_FIG8 = {"fig8_Ed9_c1_s1"}
+
+
 def reference_slopes(ax, phi0, p0):
     for n, style in [(4.4, ":"), (1.7, "--")]:
         phi = np.array([phi0, phi0 * 10 ** (1.0 / n)])  # one decade of P
@@ -36,7 +46,7 @@ def reference_slopes(ax, phi0, p0):
 
 
 def fig8():
-    data = cases("fig8_")
+    data = {k: v for k, v in cases("fig8_").items() if k not in NOT_IN_FIG8}
     if not data:
         return
     fig, ax = plt.subplots(figsize=(6.5, 5))
@@ -44,8 +54,12 @@ def fig8():
     for name, d in sorted(data.items(), key=lambda kv: (fragility(kv[0]), kv[0])):
         e = fragility(name)
         seed = name.rsplit("_s", 1)[1]
-        ax.loglog(d["phi"], d["pressure"], "o-" if seed == "1" else "s--", ms=2.5, lw=1,
-                  color=colours.get(e, "grey"), label=f"E_d/E_o = {e:g}, seed {seed}")
+        extra = f" ({variant(name)})" if variant(name) else ""
+        # The 0.04 run with 500 passes per step stops at P/P_o = 1 (README): thin, behind the capped one.
+        thin = e == 0.04 and not variant(name)
+        ax.loglog(d["phi"], d["pressure"], "o-" if seed == "1" else "s--", ms=1.5 if thin else 2.5,
+                  lw=0.6 if thin else 1, alpha=0.5 if thin else 1.0, color=colours.get(e, "grey"),
+                  label=f"E_d/E_o = {e:g}{extra}, seed {seed}")
     reference_slopes(ax, 0.3, 0.1)
     ax.set_xlim(0.12, 0.8)
     ax.set_xlabel("phi")
@@ -62,10 +76,11 @@ def fig9():
         return
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     for name, d in sorted(data.items(), key=lambda kv: fragility(kv[0])):
-        if not name.endswith("_s1"):
+        if not name.endswith("_s1") or name in NOT_IN_FIG8:
             continue
-        a.semilogx(d["pressure"], d["bonds_broken"] / d["N"], "o-", ms=2.5, lw=1, label=f"E_d/E_o = {fragility(name):g}")
-        b.semilogx(d["pressure"], d["bonds"] / d["N"], "o-", ms=2.5, lw=1, label=f"E_d/E_o = {fragility(name):g}")
+        label = f"E_d/E_o = {fragility(name):g}" + (f" ({variant(name)})" if variant(name) else "")
+        a.semilogx(d["pressure"], d["bonds_broken"] / d["N"], "o-", ms=2.5, lw=1, label=label)
+        b.semilogx(d["pressure"], d["bonds"] / d["N"], "o-", ms=2.5, lw=1, label=label)
     a.set_xlabel("P / P_o")
     a.set_ylabel("bonds broken per sphere at this step")
     b.set_xlabel("P / P_o")
@@ -99,13 +114,23 @@ def slab():
     data = cases("slab_") | cases("fig8_Ed9_s1")
     if len(data) >= 2:
         pressure_against_phi(
-            [(("slab loading (paper)" if name.startswith("slab") else "pistons (oedo default)") + ", E_d/E_o = 9", d)
+            [(("slab loading (paper)" if name.startswith("slab") else "pistons (oedo default)") + ", E_d/E_o = 9" +
+              (f" ({variant(name)})" if variant(name) else ""), d)
              for name, d in data.items()],
             "Slab against piston loading", "slab_vs_piston.png")
+
+
+def core_stiffness():
+    data = cases("fig8_Ed9_s1") | cases("fig8_Ed9_c1_s1")
+    if len(data) == 2:
+        pressure_against_phi([("c_core = 1" if "_c1_" in name else "c_core = 10 (default)", d)
+                              for name, d in data.items()],
+                             "Core stiffness, E_d/E_o = 9, seed 1", "core_stiffness.png")
 
 
 if __name__ == "__main__":
     fig8()
     fig9()
     fig5()
+    core_stiffness()
     slab()
