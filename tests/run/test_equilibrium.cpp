@@ -125,9 +125,8 @@ TEST_P(SolversAgree, NewtonAndLbfgsReachTheSameEquilibrium) {
     // Newton counts the zero modes: the pinned translations and one near-zero eigenvalue (the turn
     // about z). More would mean a floppy mechanism (e.g. counter-rotating spheres), and then the
     // minimum would not be unique modulo the rigid motions compared away below.
-    if (kind == SolverKind::newton) {
-      EXPECT_EQ(r.last.zero_modes, kLoneBodyZeroModes) << r.last.message;
-    }
+    // L-BFGS does not count them, and says so with -1 rather than a 0 that would read as none.
+    EXPECT_EQ(r.last.zero_modes, kind == SolverKind::newton ? kLoneBodyZeroModes : -1) << r.last.message;
     ends.push_back(std::move(s));
   }
   const DofMap dofs = DofMap::build(ends[0], model);

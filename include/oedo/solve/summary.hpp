@@ -39,7 +39,7 @@ struct MinimizeSummary {
   Residual residual;
   bool certified = false;   ///< Newton: H (zero modes aside) positive definite at the end
   int negative_modes = -1;  ///< Newton: negative eigenvalues of the final Hessian, -1 unknown
-  int zero_modes = 0;       ///< zero modes found and handled
+  int zero_modes = -1;      ///< Newton: zero modes found and handled (pinned + near-zero), -1 not counted
   double seconds = 0.0;     ///< CPU seconds
 };
 
