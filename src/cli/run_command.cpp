@@ -124,7 +124,18 @@ void run(const RunOptions& opt) {
   for (int k = first_step; k < static_cast<int>(pressures.size()); ++k) {
     if (terminal)
       std::fprintf(stderr, "\r[step %d/%zu] P/P_o = %.4g ...", k + 1, pressures.size(), pressures[k]);
-    StepReport report = equilibrate(state, model, pressures[k], scene.solver);
+    // A first step can run for many minutes: say where it is, twice a second at most.
+    auto shown = std::chrono::steady_clock::now();
+    const ProgressCallback progress = [&](const StepProgress& at) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - shown < std::chrono::milliseconds(500)) return;
+      shown = now;
+      const std::string where = at.residual >= 0.0 ? fmt::format("relative residual {:.3g}", at.residual)
+                                                   : fmt::format("largest move {:.3g}", at.max_move);
+      std::fprintf(stderr, "\r[step %d/%zu] P/P_o = %.4g: pass %d, %d iterations, %s\033[K", k + 1,
+                   pressures.size(), pressures[k], at.pass, at.iterations, where.c_str());
+    };
+    StepReport report = equilibrate(state, model, pressures[k], scene.solver, terminal ? progress : ProgressCallback{});
     report.step = k;
     cpu_total += report.cpu_seconds;
     const auto row = report.columns();

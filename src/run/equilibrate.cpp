@@ -18,23 +18,39 @@ namespace {
 
 double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-MinimizeSummary minimize(State& state, const Model& model, double pressure, const Scene::Solver& solver) {
+/// Counts the accepted iterations of one pressure step and reports them, if anyone listens.
+class ProgressTracker {
+ public:
+  explicit ProgressTracker(const ProgressCallback& callback) : callback_(callback) {}
+  bool listening() const { return static_cast<bool>(callback_); }
+  void next_pass(int pass) { now_.pass = pass; }
+  void iteration(double residual, double max_move = -1.0) {
+    ++now_.iterations;
+    now_.residual = residual;
+    now_.max_move = max_move;
+    callback_(now_);
+  }
+
+ private:
+  const ProgressCallback& callback_;
+  StepProgress now_;
+};
+
+MinimizeSummary minimize(State& state, const Model& model, double pressure, const Scene::Solver& solver,
+                         ProgressTracker& progress) {
   const DofMap dofs = DofMap::build(state, model);
   const Enthalpy enthalpy(model, pressure, solver.threads);
-  if (solver.kind == SolverKind::lbfgs) {
-    LbfgsOptions o;
-    o.tolerance = solver.tolerance;
-    o.max_evaluations = solver.max_evaluations;
-    return minimize_lbfgs(state, dofs, enthalpy, o);
-  }
+  LbfgsOptions lo;
+  lo.tolerance = solver.tolerance;
+  lo.max_evaluations = solver.max_evaluations;
+  if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
+  if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
   // Far from equilibrium (a random start, a fresh collapse) Newton's trust region crawls; L-BFGS
   // covers that ground at a fraction of the cost per step, and Newton then converges in a few.
   int approach_evaluations = 0;
   if (solver.lbfgs_approach > solver.tolerance) {
-    LbfgsOptions o;
-    o.tolerance = solver.lbfgs_approach;
-    o.max_evaluations = solver.max_evaluations;
-    const MinimizeSummary approach = minimize_lbfgs(state, dofs, enthalpy, o);
+    lo.tolerance = solver.lbfgs_approach;
+    const MinimizeSummary approach = minimize_lbfgs(state, dofs, enthalpy, lo);
     if (approach.termination == Termination::failure) return approach;
     approach_evaluations = approach.evaluations;
   }
@@ -42,6 +58,11 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   o.tolerance = solver.tolerance;
   o.max_iterations = solver.max_iterations;
   o.count_zero_modes = false;  // equilibrate counts them once, after the pass that changed nothing
+  if (progress.listening()) {
+    o.on_accept = [&](const State& now, const Evaluation& ev) {
+      progress.iteration(measure_residual(ev.gradient, dofs, residual_scales(now, model, pressure)).relative);
+    };
+  }
   MinimizeSummary finish = minimize_newton(state, dofs, enthalpy, o);
   finish.evaluations += approach_evaluations;
   return finish;
@@ -49,7 +70,9 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
 
 }  // namespace
 
-StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver) {
+StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver,
+                       const ProgressCallback& callback) {
+  ProgressTracker progress(callback);
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = cpu_now();
   const double pressure = p * model.P_o;
@@ -64,6 +87,7 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
     o.stop_displacement = solver.explicit_stop_displacement;
     o.stop_steps = solver.explicit_stop_steps;
     o.max_steps = solver.explicit_max_steps;
+    if (progress.listening()) o.on_step = [&](const ExplicitStep& step) { progress.iteration(-1.0, step.max_move); };
     const ExplicitResult e = relax_explicit(state, model, pressure, o);
     r.last = e.summary;
     r.iterations = e.summary.iterations;
@@ -75,7 +99,8 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
     r.message = e.summary.message;
   } else {
     for (r.passes = 1; r.passes <= solver.max_passes; ++r.passes) {
-      r.last = minimize(state, model, pressure, solver);
+      progress.next_pass(r.passes);
+      r.last = minimize(state, model, pressure, solver, progress);
       r.iterations += r.last.iterations;
       if (r.last.termination == Termination::failure) {
         r.message = "minimization failed: " + r.last.message;

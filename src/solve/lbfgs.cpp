@@ -209,6 +209,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     run.base_terms = p.energy_terms;
     run.base_residual = p.residual;
     ++run.lowered;
+    if (run.options->on_lower) run.options->on_lower(p.residual.relative);
   }
   if (p.residual.relative <= run.options->tolerance) {
     run.converged = true;

@@ -277,6 +277,38 @@ TEST(ExplicitResidual, IsReportedWhateverItIs) {
               r.last.residual.relative, r.iterations);
 }
 
+TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
+  for (const char* kind : {"newton", "lbfgs", "explicit"}) {
+    Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
+                              "bonds.fragility=1", std::string("solver.kind=") + kind});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    std::vector<StepProgress> seen;
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver, [&](const StepProgress& at) { seen.push_back(at); });
+    ASSERT_FALSE(seen.empty()) << kind;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      EXPECT_EQ(seen[k].iterations, static_cast<int>(k) + 1) << kind;
+      if (k > 0) {
+        EXPECT_GE(seen[k].pass, seen[k - 1].pass) << kind;
+      }
+      EXPECT_LE(seen[k].pass, r.passes) << kind;
+    }
+    if (std::string(kind) == "explicit") {
+      EXPECT_EQ(static_cast<int>(seen.size()), r.iterations);
+      EXPECT_EQ(seen.back().residual, -1.0);
+      EXPECT_GT(seen.back().max_move, 0.0);
+    } else {
+      EXPECT_GT(seen.front().residual, seen.back().residual) << kind;
+      EXPECT_EQ(seen.back().max_move, -1.0);
+    }
+    // Newton reports each accepted step, so the count is the step's; its last report is the state it ended in.
+    if (std::string(kind) == "newton") {
+      EXPECT_EQ(static_cast<int>(seen.size()), r.iterations);
+      EXPECT_GT(seen.back().pass, 1) << "a fresh body should need more than one pass";
+    }
+  }
+}
+
 struct ZeroModeCase {
   std::string name;
   std::vector<std::string> overrides;

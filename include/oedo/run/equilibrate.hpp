@@ -2,6 +2,7 @@
 // Quasistatic equilibrium at one pressure (MODEL.md "Equilibrium at one pressure"): minimize at
 // fixed topology, bond pass, slab membership update, repeated until a pass changes nothing.
 // The explicit reference stepper does its own updates after every step instead.
+#include <functional>
 #include <map>
 #include <string>
 
@@ -31,7 +32,18 @@ struct StepReport {
   std::map<std::string, double> columns() const;
 };
 
+/// Where a step stands, for a progress display: reported after every accepted Newton iteration,
+/// every L-BFGS state that lowers the enthalpy, every explicit step.
+struct StepProgress {
+  int pass = 1;              ///< minimize + bond pass cycle, from 1 (the explicit stepper has one)
+  int iterations = 0;        ///< accepted iterations (steps) of this pressure so far, over passes
+  double residual = -1.0;    ///< relative residual of the current state; -1 explicit (not computed)
+  double max_move = -1.0;    ///< explicit: the largest move of the last step [2a]; -1 otherwise
+};
+using ProgressCallback = std::function<void(const StepProgress&)>;
+
 /// p in P/P_o. The state is left at the equilibrium (or wherever the solver stopped).
-StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver);
+StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver,
+                       const ProgressCallback& progress = {});
 
 }  // namespace oedo

@@ -4,6 +4,7 @@
 // other stop is reported as max_iterations, stalled (naming NLopt's code) or failure. The state
 // handed back is always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ struct LbfgsOptions {
   /// accurate to O(step^3): without it NLopt's line search cannot see decreases below ~1e-16 |H|
   /// and stalls well above a 1e-10 relative residual. Larger differences use the energy itself.
   bool gradient_differences = true;
+  /// Called with the relative residual of every state that lowers the enthalpy (progress displays).
+  std::function<void(double residual)> on_lower;
 
   /// False (with the field, its value and the bound in *message) if an option is out of range.
   bool is_valid(std::string* message) const;
