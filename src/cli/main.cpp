@@ -1,6 +1,6 @@
 // oedo: quasistatic compaction of colloidal aggregates. Input errors print one line and exit 2;
-// any other failure exits 1; a run that finished with unsettled steps exits 3; nothing
-// half-written is left at an output path.
+// any other failure exits 1; a run that finished with unsettled steps exits 3, one stopped by a
+// signal 128 + its number; nothing half-written is left at an output path.
 #include <cstdio>
 #include <exception>
 
@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const oedo::cli::Interrupted& e) {
+    std::fprintf(stderr, "oedo: %s\n", e.what());
+    return 128 + e.signal;
   } catch (const oedo::cli::UnsettledSteps& e) {
     std::fprintf(stderr, "oedo: warning: %s\n", e.what());
     return 3;

@@ -1,6 +1,6 @@
 // `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
 // stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
-// every step. Ctrl-C stops after the current step (a second one at once); `--resume FILE` continues
+// every step. Ctrl-C stops after the current step (exit 130; a second one at once); `--resume FILE` continues
 // a stopped run and ends with the same results, bit for bit, as a run never stopped. A finished run
 // with unsettled steps ends with UnsettledSteps (exit 3).
 #include <unistd.h>
@@ -26,6 +26,7 @@ namespace oedo::cli {
 namespace {
 
 std::atomic<bool> g_stop_requested{false};
+std::atomic<int> g_stop_signal{0};
 // The first Ctrl-C (or SIGTERM) stops after the current pressure; a second one leaves at once. The
 // file at the output path then holds the checkpoint of the last finished pressure, as after a
 // kill, so --resume goes on from there. Only async-signal-safe calls here.
@@ -36,6 +37,7 @@ extern "C" void request_stop(int signal) {
     (void)!write(STDERR_FILENO, now, sizeof now - 1);
     _exit(128 + signal);
   }
+  g_stop_signal = signal;
   static const char later[] = "\n# stopping after the current pressure step (again to stop at once)\n";
   (void)!write(STDERR_FILENO, later, sizeof later - 1);
 }
@@ -154,8 +156,10 @@ void run(const RunOptions& opt) {
     const bool more = k + 1 < static_cast<int>(pressures.size());
     if (more && (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after))) {
       file->commit();
-      std::printf("# stopped after step %d of %zu; continue with: oedo run --resume %s\n", k + 1, pressures.size(),
-                  path.c_str());
+      const std::string stopped = fmt::format("stopped after step {} of {}; continue with: oedo run --resume {}", k + 1,
+                                              pressures.size(), path);
+      std::printf("# %s\n", stopped.c_str());
+      if (g_stop_requested) throw Interrupted(stopped, g_stop_signal);
       return;
     }
   }

@@ -177,6 +177,50 @@ TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
   expect_same_results(whole, cut);
 }
 
+// One Ctrl-C stops after the current pressure step and exits 130, not 0: a study script that resumes
+// unfinished runs must not take the stopped one for a finished one. The file is whole and resumes
+// to the uninterrupted results. Three long explicit steps (about a second each).
+TEST_F(Run, FirstInterruptStopsAfterTheStepWithExit130AndTheFileResumes) {
+  const std::vector<std::string> args = {
+      "run", "-q", "--solver", "explicit", "--set", "system.N=16", "--set", "initial.N_a=8", "--set",
+      "system.n_t=60", "--set", "pressure.P_1=0.1", "--set", "pressure.P_max=0.16", "--set",
+      "solver.explicit_stop_displacement=1e-12", "--set", "solver.explicit_max_steps=20000"};
+  std::string joined;
+  for (const auto& a : args) joined += a + " ";
+  const fs::path whole = dir_ / "whole.h5", cut = dir_ / "cut.h5", err = dir_ / "cut.err";
+  ASSERT_EQ(oedo(joined + "-o " + whole.string()), 3);  // capped steps are unsettled: exit 3
+  const std::size_t steps = read_steps(whole).at("pressure").size();
+  ASSERT_EQ(steps, 3u);
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(err.c_str(), "w", stderr);
+    std::vector<std::string> all = args;
+    all.insert(all.begin(), "oedo");
+    all.push_back("-o");
+    all.push_back(cut.string());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(OEDO_BINARY, argv.data());
+    _exit(127);
+  }
+  for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
+  ASSERT_TRUE(fs::exists(cut));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(err);
+  EXPECT_NE(slurp(err).find("stopped after step 1 of 3"), std::string::npos) << slurp(err);
+  EXPECT_EQ(read_steps(cut).at("pressure").size(), 1u) << "the step under way when Ctrl-C came is kept";
+
+  EXPECT_EQ(oedo("run -q --resume " + cut.string()), 3);
+  expect_same_results(whole, cut);
+}
+
 TEST_F(Run, ResumeRefusesSceneOverrides) {
   const fs::path a = dir_ / "a.h5";
   ASSERT_EQ(oedo("run " + kScene + " --stop-after 1 -o " + a.string()), 0);
