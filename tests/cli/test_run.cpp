@@ -132,6 +132,23 @@ TEST_F(Run, UnsettledStepsEndTheRunWithExitCode3AndAWholeFile) {
   EXPECT_EQ(oedo("run -q " + kScene + " -o " + (dir_ / "settled.h5").string()), 0);
 }
 
+/// oedo with args and -o output in a child process (stdout discarded, stderr to err): its pid, for
+/// the tests that signal a run under way.
+pid_t start_oedo(std::vector<std::string> args, const fs::path& output, const fs::path& err) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  std::freopen("/dev/null", "w", stdout);
+  std::freopen(err.c_str(), "w", stderr);
+  args.insert(args.begin(), "oedo");
+  args.push_back("-o");
+  args.push_back(output.string());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  execv(OEDO_BINARY, argv.data());
+  _exit(127);
+}
+
 // Ctrl-C twice within a pressure step leaves at once (exit 130, a line on stderr); the file at the
 // output path holds the checkpoint before that step, from which --resume ends exactly as a run that
 // was never interrupted. The step is a long explicit one (20000 capped steps, about a second).
@@ -145,21 +162,8 @@ TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
   const fs::path whole = dir_ / "whole.h5", cut = dir_ / "cut.h5", err = dir_ / "cut.err";
   ASSERT_EQ(oedo(joined + "-o " + whole.string()), 3);  // the capped step is unsettled: exit 3
 
-  const pid_t pid = fork();
+  const pid_t pid = start_oedo(args, cut, err);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen(err.c_str(), "w", stderr);
-    std::vector<std::string> all = args;
-    all.insert(all.begin(), "oedo");
-    all.push_back("-o");
-    all.push_back(cut.string());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(OEDO_BINARY, argv.data());
-    _exit(127);
-  }
   // The path appears with the first checkpoint (snapshot 0), just before the step starts.
   for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
   ASSERT_TRUE(fs::exists(cut));
@@ -192,21 +196,8 @@ TEST_F(Run, FirstInterruptStopsAfterTheStepWithExit130AndTheFileResumes) {
   const std::size_t steps = read_steps(whole).at("pressure").size();
   ASSERT_EQ(steps, 3u);
 
-  const pid_t pid = fork();
+  const pid_t pid = start_oedo(args, cut, err);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen(err.c_str(), "w", stderr);
-    std::vector<std::string> all = args;
-    all.insert(all.begin(), "oedo");
-    all.push_back("-o");
-    all.push_back(cut.string());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(OEDO_BINARY, argv.data());
-    _exit(127);
-  }
   for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
   ASSERT_TRUE(fs::exists(cut));
   kill(pid, SIGINT);
