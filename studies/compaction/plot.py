@@ -36,7 +36,7 @@ def variant(name):
 
 
 # Cases that answer another question than Fig. 8's (a solver or model check of one of its curves).
-NOT_IN_FIG8 = {"fig8_Ed9_c1_s1"}
+NOT_IN_FIG8 = {"fig8_Ed9_c1_s1", "fig8_Ed9_c10_s1"}
 
 
 def reference_slopes(ax, phi0, p0):
@@ -121,10 +121,14 @@ def slab():
 
 
 def core_stiffness():
-    data = cases("fig8_Ed9_s1") | cases("fig8_Ed9_c1_s1")
-    if len(data) == 2:
-        pressure_against_phi([("c_core = 1" if "_c1_" in name else "c_core = 10 (default)", d)
-                              for name, d in data.items()],
+    # fig8_Ed9_c10_s1 is fig8_Ed9_s1 rerun with the build of fig8_Ed9_c1_s1 (same c_core = 10).
+    labels = {"fig8_Ed9_s1": "c_core = 10 (session-2 build)", "fig8_Ed9_c10_s1": "c_core = 10 (session-5 build)",
+              "fig8_Ed9_c1_s1": "c_core = 1 (session-5 build)"}
+    data = {}
+    for name in labels:
+        data |= cases(name)
+    if "fig8_Ed9_c1_s1" in data:
+        pressure_against_phi([(labels[name], d) for name, d in data.items()],
                              "Core stiffness, E_d/E_o = 9, seed 1", "core_stiffness.png")
 
 

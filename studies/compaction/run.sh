@@ -31,6 +31,8 @@ for s in 1 2; do
   CASE[fig8_Ed10000_c1_s$s]="--set seed=$s --set bonds.fragility=10000 --set core.c_core=1"
 done
 CASE[fig8_Ed9_c1_s1]="--set seed=1 --set bonds.fragility=9 --set core.c_core=1"
+# Its reference: fig8_Ed9_s1 again (c_core = 10, the default), with the build that ran fig8_Ed9_c1_s1.
+CASE[fig8_Ed9_c10_s1]="--set seed=1 --set bonds.fragility=9 --set core.c_core=10"
 CASE[slab_Ed9_cap40_s1]="--set seed=1 --set bonds.fragility=9 --set loading.model=slab --set solver.max_passes=40"
 CASE[fig5_Ed1_N256_nt200]="--set bonds.fragility=1 --set system.N=256"
 CASE[fig5_Ed1_N512_nt200]="--set bonds.fragility=1 --set system.N=512"
@@ -40,7 +42,7 @@ CASE[fig5_Ed1_N512_nt400]="--set bonds.fragility=1 --set system.N=512 --set syst
 ORDER="fig8_Ed9_s1 fig8_Ed0.04_s1 fig8_Ed4_s1 fig8_Ed360_s1 fig8_Ed10000_s1 slab_Ed9_s1 fig5_Ed1_N512_nt200
 fig5_Ed1_N256_nt200 fig5_Ed1_N512_nt300 fig5_Ed1_N512_nt400 fig8_Ed9_s2 fig8_Ed0.04_s2 fig8_Ed4_s2 fig8_Ed360_s2
 fig8_Ed10000_s2 fig8_Ed0.04_cap40_s1 fig8_Ed0.04_cap40_s2 slab_Ed9_cap40_s1
-fig8_Ed10000_c1_s1 fig8_Ed10000_c1_s2 fig8_Ed9_c1_s1"
+fig8_Ed10000_c1_s1 fig8_Ed10000_c1_s2 fig8_Ed9_c1_s1 fig8_Ed9_c10_s1"
 
 # shellcheck source=../lib/resumable_run.sh
 source "$HERE/../lib/resumable_run.sh"
