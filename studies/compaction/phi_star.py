@@ -37,6 +37,8 @@ from volume import DELTA_MAX, HERE, A_RADIUS, complete_cases, measures, read_sna
 
 PAPER_PHI_STAR = 0.643
 CASE_PREFIXES = ("fig8_", "fig5_")
+# Reruns of fig8_Ed9_s1 that check the core stiffness (README): the same sediment, not another run.
+CHECK_CASES = ("fig8_Ed9_c1_s1", "fig8_Ed9_c10_s1")
 SHRINK = (1.0 - DELTA_MAX) ** 3  # volume factor of spheres shrunk from 2a = 1 to 2a - a/10 = 0.95
 VARIANTS = {"nominal": "nominal (oedo /steps)", "union": "union (lenses, piston caps removed)",
             "extent": "paper's H (sphere extent)", "union_extent": "union, paper's H",
@@ -227,7 +229,7 @@ def fig11(series, fits):
 
 
 def main():
-    names = [n for n in complete_cases() if n.startswith(CASE_PREFIXES)]
+    names = [n for n in complete_cases() if n.startswith(CASE_PREFIXES) and n not in CHECK_CASES]
     series = {}
     for n in names:
         series[n] = case_series(n)
