@@ -42,6 +42,20 @@ Pivots count_pivots(detail::CholmodFactor& factor, detail::UpperBlockMatrix& a) 
   return p;
 }
 
+/// One CHOLMOD factorization set-up on the pattern of H, analysed once: ll = true for a supernodal
+/// LL', false for the simplicial LDL' whose pivots count the inertia.
+struct Factorization {
+  Factorization(bool ll, const Eigen::SparseMatrix<double>& hessian, const std::vector<int>& group)
+      : common(ll), matrix(common.get()), factor(common.get()) {
+    matrix.update_pattern(hessian, group);
+    analyzed = factor.analyze(matrix.get());
+  }
+  detail::CholmodCommon common;
+  detail::UpperBlockMatrix matrix;
+  detail::CholmodFactor factor;
+  bool analyzed = false;
+};
+
 }  // namespace
 
 Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift, const std::vector<char>& pinned,
@@ -83,16 +97,13 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   // S H S + shift I positive definite <=> no eigenvalue of S H S below -shift.
   bool no_negative = false;
   {
-    detail::CholmodCommon ll(true);
-    detail::UpperBlockMatrix a(ll.get());
-    a.update_pattern(hessian, group);
-    detail::CholmodFactor factor(ll.get());
-    if (!factor.analyze(a.get())) {
+    Factorization ll(true, hessian, group);
+    if (!ll.analyzed) {
       out.message = "hessian_inertia: CHOLMOD analysis failed";
       return out;
     }
-    a.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, shift));
-    const detail::FactorStatus status = factor.factorize(a.get());
+    ll.matrix.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, shift));
+    const detail::FactorStatus status = ll.factor.factorize(ll.matrix.get());
     if (status == detail::FactorStatus::fatal) {
       out.message = "hessian_inertia: CHOLMOD LL' factorization failed";
       return out;
@@ -107,14 +118,13 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
     return out;
   }
 
-  detail::CholmodCommon common(false);
-  detail::UpperBlockMatrix a(common.get());
-  a.update_pattern(hessian, group);
-  detail::CholmodFactor factor(common.get());
-  if (!factor.analyze(a.get())) {
+  Factorization ldl(false, hessian, group);
+  if (!ldl.analyzed) {
     out.message = "hessian_inertia: CHOLMOD analysis failed";
     return out;
   }
+  detail::UpperBlockMatrix& a = ldl.matrix;
+  detail::CholmodFactor& factor = ldl.factor;
   // An exact zero pivot (the shift landing on an eigenvalue) stops the LDL^T; nudge the shift.
   auto factor_at = [&](double sigma, Pivots& p) {
     for (int attempt = 0; attempt < 4; ++attempt, sigma *= 1.0 + 1e-6) {

@@ -132,11 +132,33 @@ TEST_F(Run, UnsettledStepsEndTheRunWithExitCode3AndAWholeFile) {
   EXPECT_EQ(oedo("run -q " + kScene + " -o " + (dir_ / "settled.h5").string()), 0);
 }
 
-/// oedo with args and -o output in a child process (stdout discarded, stderr to err): its pid, for
-/// the tests that signal a run under way.
+/// A small explicit run whose pressure steps last about a second each (20000 capped steps), from
+/// P/P_o = 0.1 to p_max: long enough to be signalled within a step.
+std::vector<std::string> slow_explicit_run(const std::string& p_max) {
+  return {"run", "-q", "--solver", "explicit", "--set", "system.N=16", "--set", "initial.N_a=8", "--set",
+          "system.n_t=60", "--set", "pressure.P_1=0.1", "--set", "pressure.P_max=" + p_max, "--set",
+          "solver.explicit_stop_displacement=1e-12", "--set", "solver.explicit_max_steps=20000"};
+}
+
+std::string joined(const std::vector<std::string>& args) {
+  std::string out;
+  for (const auto& a : args) out += a + " ";
+  return out;
+}
+
+/// oedo with args and -o output in a child process (stdout discarded, stderr to err), for the tests
+/// that signal a run under way: its pid, once the output path exists (the first checkpoint,
+/// snapshot 0, written just before the first step starts), or -1.
 pid_t start_oedo(std::vector<std::string> args, const fs::path& output, const fs::path& err) {
   const pid_t pid = fork();
-  if (pid != 0) return pid;
+  if (pid < 0) return -1;
+  if (pid > 0) {
+    for (int t = 0; t < 2000 && !fs::exists(output); ++t) usleep(5000);
+    if (fs::exists(output)) return pid;
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    return -1;
+  }
   std::freopen("/dev/null", "w", stdout);
   std::freopen(err.c_str(), "w", stderr);
   args.insert(args.begin(), "oedo");
@@ -153,20 +175,12 @@ pid_t start_oedo(std::vector<std::string> args, const fs::path& output, const fs
 // output path holds the checkpoint before that step, from which --resume ends exactly as a run that
 // was never interrupted. The step is a long explicit one (20000 capped steps, about a second).
 TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
-  const std::vector<std::string> args = {
-      "run", "-q", "--solver", "explicit", "--set", "system.N=16", "--set", "initial.N_a=8", "--set",
-      "system.n_t=60", "--set", "pressure.P_1=0.1", "--set", "pressure.P_max=0.1", "--set",
-      "solver.explicit_stop_displacement=1e-12", "--set", "solver.explicit_max_steps=20000"};
-  std::string joined;
-  for (const auto& a : args) joined += a + " ";
+  const std::vector<std::string> args = slow_explicit_run("0.1");
   const fs::path whole = dir_ / "whole.h5", cut = dir_ / "cut.h5", err = dir_ / "cut.err";
-  ASSERT_EQ(oedo(joined + "-o " + whole.string()), 3);  // the capped step is unsettled: exit 3
+  ASSERT_EQ(oedo(joined(args) + "-o " + whole.string()), 3);  // the capped step is unsettled: exit 3
 
   const pid_t pid = start_oedo(args, cut, err);
-  ASSERT_GE(pid, 0);
-  // The path appears with the first checkpoint (snapshot 0), just before the step starts.
-  for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
-  ASSERT_TRUE(fs::exists(cut));
+  ASSERT_GT(pid, 0) << "no checkpoint at " << cut;
   kill(pid, SIGINT);
   usleep(50000);  // let the first be handled: a second one pending with it would merge into one
   kill(pid, SIGINT);
@@ -185,21 +199,13 @@ TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
 // unfinished runs must not take the stopped one for a finished one. The file is whole and resumes
 // to the uninterrupted results. Three long explicit steps (about a second each).
 TEST_F(Run, FirstInterruptStopsAfterTheStepWithExit130AndTheFileResumes) {
-  const std::vector<std::string> args = {
-      "run", "-q", "--solver", "explicit", "--set", "system.N=16", "--set", "initial.N_a=8", "--set",
-      "system.n_t=60", "--set", "pressure.P_1=0.1", "--set", "pressure.P_max=0.16", "--set",
-      "solver.explicit_stop_displacement=1e-12", "--set", "solver.explicit_max_steps=20000"};
-  std::string joined;
-  for (const auto& a : args) joined += a + " ";
+  const std::vector<std::string> args = slow_explicit_run("0.16");
   const fs::path whole = dir_ / "whole.h5", cut = dir_ / "cut.h5", err = dir_ / "cut.err";
-  ASSERT_EQ(oedo(joined + "-o " + whole.string()), 3);  // capped steps are unsettled: exit 3
-  const std::size_t steps = read_steps(whole).at("pressure").size();
-  ASSERT_EQ(steps, 3u);
+  ASSERT_EQ(oedo(joined(args) + "-o " + whole.string()), 3);  // capped steps are unsettled: exit 3
+  ASSERT_EQ(read_steps(whole).at("pressure").size(), 3u);
 
   const pid_t pid = start_oedo(args, cut, err);
-  ASSERT_GE(pid, 0);
-  for (int t = 0; t < 2000 && !fs::exists(cut); ++t) usleep(5000);
-  ASSERT_TRUE(fs::exists(cut));
+  ASSERT_GT(pid, 0) << "no checkpoint at " << cut;
   kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);

@@ -97,12 +97,27 @@ TEST(NewtonSaddle, ReportsTheSaddleWhenNotAllowedToLeave) {
 
 Eigen::SparseMatrix<double> sparse(const Eigen::MatrixXd& m) { return m.sparseView(); }
 
-TEST(NewtonInertia, CountsANegativeEigenvalueAndReturnsItsDirection) {
+/// Symmetric 4 x 4 with exactly one eigenvalue below -0.1 and the others above 0.1.
+Eigen::MatrixXd one_negative_eigenvalue() {
   Eigen::MatrixXd m(4, 4);
   m << 4, 1, 0, 0,  //
       1, 2, 1.9, 0,  //
       0, 1.9, 1, 0,  //
       0, 0, 0, 3;
+  return m;
+}
+
+/// Positive semidefinite 5 x 5: a free chain translation (Laplacian of three dofs, eigenvalue 0 along
+/// (1,1,1)), a rattler (zero row) and a stiff dof.
+Eigen::MatrixXd chain_rattler_and_stiff_dof() {
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(5, 5);
+  m.block<3, 3>(0, 0) << 1, -1, 0, -1, 2, -1, 0, -1, 1;
+  m(4, 4) = 1e6;
+  return m;
+}
+
+TEST(NewtonInertia, CountsANegativeEigenvalueAndReturnsItsDirection) {
+  const Eigen::MatrixXd m = one_negative_eigenvalue();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(m);
   ASSERT_LT(eig.eigenvalues()[0], -0.1);
   ASSERT_GT(eig.eigenvalues()[1], 0.1);
@@ -128,11 +143,7 @@ TEST(NewtonInertia, PositiveDefiniteMatrixIsCertified) {
 
 TEST(NewtonInertia, NegativeOnlyCountAgreesWithTheFullOneAndSkipsTheRest) {
   // Indefinite: the LL' fails, the LDL' counts and points along the negative mode as before.
-  Eigen::MatrixXd m(4, 4);
-  m << 4, 1, 0, 0,  //
-      1, 2, 1.9, 0,  //
-      0, 1.9, 1, 0,  //
-      0, 0, 0, 3;
+  const Eigen::MatrixXd m = one_negative_eigenvalue();
   Eigen::VectorXd v;
   Inertia in = hessian_inertia(sparse(m), 1e-9, {}, 1e-4, &v, InertiaCount::negative);
   ASSERT_TRUE(in.ok) << in.message;
@@ -142,10 +153,7 @@ TEST(NewtonInertia, NegativeOnlyCountAgreesWithTheFullOneAndSkipsTheRest) {
   ASSERT_EQ(v.size(), 4);
   EXPECT_LT(v.dot(m * v), 0.0);
   // Semidefinite (a free chain translation, a rattler): no negative mode, the zero ones not counted.
-  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(5, 5);
-  z.block<3, 3>(0, 0) << 1, -1, 0, -1, 2, -1, 0, -1, 1;
-  z(4, 4) = 1e6;
-  in = hessian_inertia(sparse(z), 1e-9, {}, 1e-4, nullptr, InertiaCount::negative);
+  in = hessian_inertia(sparse(chain_rattler_and_stiff_dof()), 1e-9, {}, 1e-4, nullptr, InertiaCount::negative);
   ASSERT_TRUE(in.ok) << in.message;
   EXPECT_EQ(in.negative, 0);
   EXPECT_EQ(in.near_zero, -1);
@@ -169,9 +177,7 @@ TEST(NewtonInertia, NegativeOnlyCountAgreesWithTheFullOneAndSkipsTheRest) {
 TEST(NewtonInertia, ZeroModesAreCountedApartAndPinnedRowsRemoved) {
   // A free translation (Laplacian of a chain: eigenvalue 0 along (1,1,1)), a rattler (zero row),
   // and a stiff dof; pinning one chain dof removes the translation.
-  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(5, 5);
-  m.block<3, 3>(0, 0) << 1, -1, 0, -1, 2, -1, 0, -1, 1;
-  m(4, 4) = 1e6;
+  const Eigen::MatrixXd m = chain_rattler_and_stiff_dof();
   Inertia in = hessian_inertia(sparse(m), 1e-9);
   ASSERT_TRUE(in.ok) << in.message;
   EXPECT_EQ(in.negative, 0);
