@@ -25,9 +25,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A wait status as a shell reports it: the exit code, or -1 if the process did not exit.
+int exit_code(int raw) { return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1; }
+
 int oedo(const std::string& args, const std::string& stderr_path = "/dev/null") {
-  const int raw = std::system((std::string(OEDO_BINARY) + " " + args + " > /dev/null 2> " + stderr_path).c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return exit_code(std::system((std::string(OEDO_BINARY) + " " + args + " > /dev/null 2> " + stderr_path).c_str()));
+}
+
+/// Waits for a child started by start_oedo: its exit code, or -1.
+int wait_for(pid_t pid) {
+  int status = 0;
+  return waitpid(pid, &status, 0) == pid ? exit_code(status) : -1;
 }
 
 std::string slurp(const fs::path& p) {
@@ -184,10 +192,7 @@ TEST_F(Run, SecondInterruptLeavesWithinTheStepAndTheFileResumes) {
   kill(pid, SIGINT);
   usleep(50000);  // let the first be handled: a second one pending with it would merge into one
   kill(pid, SIGINT);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(err);
+  ASSERT_EQ(wait_for(pid), 128 + SIGINT) << slurp(err);
   EXPECT_NE(slurp(err).find("interrupted within a pressure step"), std::string::npos) << slurp(err);
   EXPECT_EQ(snapshot_count(cut), 1) << "only the start was checkpointed";
 
@@ -207,10 +212,7 @@ TEST_F(Run, FirstInterruptStopsAfterTheStepWithExit130AndTheFileResumes) {
   const pid_t pid = start_oedo(args, cut, err);
   ASSERT_GT(pid, 0) << "no checkpoint at " << cut;
   kill(pid, SIGINT);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << slurp(err);
+  ASSERT_EQ(wait_for(pid), 128 + SIGINT) << slurp(err);
   EXPECT_NE(slurp(err).find("stopped after step 1 of 3"), std::string::npos) << slurp(err);
   EXPECT_EQ(read_steps(cut).at("pressure").size(), 1u) << "the step under way when Ctrl-C came is kept";
 
