@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 
 #include "oedo/energy/enthalpy.hpp"
@@ -45,14 +47,27 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   lo.max_evaluations = solver.max_evaluations;
   if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
   if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
-  // Far from equilibrium (a random start, a fresh collapse) Newton's trust region crawls; L-BFGS
-  // covers that ground at a fraction of the cost per step, and Newton then converges in a few.
-  int approach_evaluations = 0;
-  if (solver.lbfgs_approach > solver.tolerance) {
+  // Far from equilibrium (a fresh sediment collapsing, a random start) Newton's trust region crawls
+  // through indefinite Hessians: 3445 iterations, 32 s, for the default sediment's first pass. L-BFGS
+  // covers that ground in 7407 evaluations, 6.7 s, and Newton then converges in 7 iterations. Near
+  // equilibrium (a settled state under the next pressure, relative residual 0.2-20) Newton needs
+  // 5-100 iterations where L-BFGS needs thousands of evaluations, hence the threshold
+  // (bench/README.md has the numbers).
+  MinimizeSummary approach;
+  bool approached = false;
+  if (solver.lbfgs_approach > solver.tolerance &&
+      (solver.lbfgs_approach_from <= 0.0 ||
+       measure_residual(enthalpy.evaluate(state, dofs, Need::gradient).gradient, dofs,
+                        residual_scales(state, model, pressure))
+               .relative > solver.lbfgs_approach_from)) {
     lo.tolerance = solver.lbfgs_approach;
-    const MinimizeSummary approach = minimize_lbfgs(state, dofs, enthalpy, lo);
+    // L-BFGS can crawl too (a 32-sphere sediment: 109267 iterations, 50 times Newton's cost): the budget
+    // bounds what the approach may cost before Newton takes over from the lowest state it found.
+    lo.max_evaluations = static_cast<int>(
+        std::clamp(std::ceil(solver.lbfgs_approach_budget * dofs.size), 1.0, double(solver.max_evaluations)));
+    approach = minimize_lbfgs(state, dofs, enthalpy, lo);
     if (approach.termination == Termination::failure) return approach;
-    approach_evaluations = approach.evaluations;
+    approached = true;
   }
   NewtonOptions o;
   o.tolerance = solver.tolerance;
@@ -64,7 +79,13 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     };
   }
   MinimizeSummary finish = minimize_newton(state, dofs, enthalpy, o);
-  finish.evaluations += approach_evaluations;
+  if (approached) {
+    finish.iterations += approach.iterations;
+    finish.evaluations += approach.evaluations;
+    finish.seconds += approach.seconds;
+    finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", approach.residual.relative,
+                                  approach.evaluations);
+  }
   return finish;
 }
 

@@ -336,8 +336,17 @@ std::vector<Parameter> make_registry() {
   r.push_back(number(
       "solver.lbfgs_approach", [](auto& s) -> auto& { return s.solver.lbfgs_approach; }, "1",
       "newton: first L-BFGS down to this relative residual, then Newton to solver.tolerance (0 = Newton "
-      "throughout)",
+      "throughout), in minimizations that start above solver.lbfgs_approach_from",
       closed(0, 1)));
+  r.push_back(number(
+      "solver.lbfgs_approach_from", [](auto& s) -> auto& { return s.solver.lbfgs_approach_from; }, "1",
+      "newton: the L-BFGS approach runs only where a minimization starts above this relative residual (a fresh "
+      "sediment, a random start; 0 = always)",
+      closed(0, 1e300)));
+  r.push_back(number(
+      "solver.lbfgs_approach_budget", [](auto& s) -> auto& { return s.solver.lbfgs_approach_budget; }, "1",
+      "newton: L-BFGS evaluations per degree of freedom the approach may spend before Newton takes over",
+      closed(0.01, 1e6)));
   r.push_back(number(
       "solver.explicit_alpha_max", [](auto& s) -> auto& { return s.solver.explicit_alpha_max; }, "1/k",
       "explicit: stability cap on the step coefficient alpha; 0 = from the stiffest spring", closed(0, 1e6)));

@@ -209,7 +209,8 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     run.base_terms = p.energy_terms;
     run.base_residual = p.residual;
     ++run.lowered;
-    if (run.options->on_lower) run.options->on_lower(p.residual.relative);
+    // A run's first evaluation is its start, not an iteration (see summary.iterations).
+    if (run.options->on_lower && run.lowered > 1) run.options->on_lower(p.residual.relative);
   }
   if (p.residual.relative <= run.options->tolerance) {
     run.converged = true;

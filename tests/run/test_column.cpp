@@ -108,8 +108,10 @@ TEST(Column, PaperStopRuleTwistsBeforeItBuckles) {
 // sphere, pi a^2 P = 5e-11 k (2a), is below the round-off of the bond forces (bundles of 37 springs
 // carrying up to 1 k (2a) each), so Newton may end `stalled` at |F|max ~ 2e-10: a stationary point to
 // round-off, which is what matters here. An upright column that only twisted would have tilt ~0.
+// Newton alone: the default L-BFGS approach (the straight start is far from equilibrium) would leave
+// the saddle by L-BFGS and test that instead.
 TEST(Column, NewtonFindsNoStraightEquilibriumEvenWithoutLoad) {
-  const Scene scene = column_scene({"solver.kind=newton"});
+  const Scene scene = column_scene({"solver.kind=newton", "solver.lbfgs_approach=0"});
   const Model model = Model::from_scene(scene);
   State s = build_initial_state(scene, model);
   const State start = s;

@@ -1,6 +1,7 @@
 // Equilibrium at one pressure, end to end through the shared scene builders: the implicit solvers
 // agree with each other on elastic bodies, reach 1e-9 relative residual at every step of a small
 // breakable compaction, and handle zero modes (a free sphere, two bonded spheres, rattlers).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -9,6 +10,7 @@
 #include <limits>
 
 #include "oedo/build/initial_state.hpp"
+#include "oedo/energy/dof_map.hpp"
 #include "oedo/energy/terms.hpp"
 #include "oedo/run/equilibrate.hpp"
 #include "oedo/run/pressure_protocol.hpp"
@@ -306,6 +308,61 @@ TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
       EXPECT_EQ(static_cast<int>(seen.size()), r.iterations);
       EXPECT_GT(seen.back().pass, 1) << "a fresh body should need more than one pass";
     }
+  }
+}
+
+// The L-BFGS approach runs where a minimization starts far from equilibrium (above
+// solver.lbfgs_approach_from), within its budget of evaluations per dof, and nowhere else.
+TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
+  const std::vector<std::string> small = {"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5",
+                                          "box.Ly=5", "bonds.fragility=1", "solver.kind=newton"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), small.begin(), small.end());
+    return scene_with(extra);
+  };
+  auto approach_evaluations = [](const std::string& message) {
+    const auto at = message.find("L-BFGS down to");
+    if (at == std::string::npos) return -1;
+    const auto in = message.find(" in ", at);
+    return std::stoi(message.substr(in + 4));
+  };
+  // One pass from the fresh sediment: the approach runs, and stops at its budget (this sediment
+  // needs about 10^5 L-BFGS evaluations to reach 1e-2), then Newton converges.
+  for (const double budget : {1.0, 4.0}) {
+    const Scene scene = with({"solver.max_passes=1", fmt::format("solver.lbfgs_approach_budget={}", budget)});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    const int dofs = DofMap::build(s, model).size;
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+    const int used = approach_evaluations(r.last.message);
+    ASSERT_GT(used, 0) << r.last.message;
+    // + 1: minimize_lbfgs evaluates the state it returns once more, for the report (LbfgsOptions).
+    EXPECT_LE(used, static_cast<int>(std::ceil(budget * dofs)) + 1) << r.last.message;
+    EXPECT_GT(used, static_cast<int>(std::ceil(budget * dofs)) / 2) << r.last.message;
+    EXPECT_EQ(r.last.termination, Termination::converged) << r.last.message;
+  }
+  // A threshold above the start: Newton alone, exactly as with the approach switched off.
+  {
+    const Scene off = with({"solver.max_passes=1", "solver.lbfgs_approach=0"});
+    const Scene above = with({"solver.max_passes=1", "solver.lbfgs_approach_from=1e300"});
+    const Model model = Model::from_scene(off);
+    State a = build_initial_state(off, model), b = a;
+    const StepReport ra = equilibrate(a, model, 0.1, off.solver);
+    const StepReport rb = equilibrate(b, model, 0.1, above.solver);
+    EXPECT_EQ(approach_evaluations(rb.last.message), -1) << rb.last.message;
+    EXPECT_EQ(ra.iterations, rb.iterations);
+    EXPECT_EQ(a.position, b.position);
+  }
+  // A settled state under the next pressure starts near equilibrium (relative residual ~0.2): no approach.
+  {
+    const Scene scene = with({});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    const StepReport first = equilibrate(s, model, 0.1, scene.solver);
+    ASSERT_TRUE(first.settled) << first.message;
+    const StepReport next = equilibrate(s, model, 0.126, scene.solver);
+    EXPECT_TRUE(next.settled) << next.message;
+    EXPECT_EQ(approach_evaluations(next.last.message), -1) << next.last.message;
   }
 }
 

@@ -76,7 +76,12 @@ struct Scene {
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
     int max_passes = 500;        ///< minimize + bond pass cycles per pressure
     int threads = 1;             ///< threads for the bond and core terms; results depend on the count
-    double lbfgs_approach = 0.0;  ///< newton: L-BFGS first, down to this relative residual (0 = off)
+    /// newton: L-BFGS first, down to this relative residual (0 = off), for the minimizations that
+    /// start above lbfgs_approach_from (0 = every one), i.e. far from equilibrium, with at most
+    /// lbfgs_approach_budget evaluations per degree of freedom; Newton goes on from where it stopped.
+    double lbfgs_approach = 1e-2;
+    double lbfgs_approach_from = 100.0;
+    double lbfgs_approach_budget = 5.0;
     double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring
     double explicit_move_cap = 0.05;       ///< largest translation per step [2a] (a/10)
     double explicit_stop_displacement = 0.005;  ///< [2a] (a/100)

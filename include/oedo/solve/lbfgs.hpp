@@ -37,7 +37,8 @@ struct LbfgsOptions {
   /// accurate to O(step^3): without it NLopt's line search cannot see decreases below ~1e-16 |H|
   /// and stalls well above a 1e-10 relative residual. Larger differences use the energy itself.
   bool gradient_differences = true;
-  /// Called with the relative residual of every state that lowers the enthalpy (progress displays).
+  /// Called with the relative residual of every state that lowers the enthalpy below a run's start
+  /// (progress displays): once per counted iteration.
   std::function<void(double residual)> on_lower;
 
   /// False (with the field, its value and the bound in *message) if an option is out of range.
