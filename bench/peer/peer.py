@@ -52,7 +52,16 @@ LAMMPS_CONFIGS = {
     "fire-verlet-table": ("fire", 0.05, "integrator verlet", "table"),
 }
 DEFAULT_LAMMPS = "fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-forcezero,fire-verlet-table"
-OEDO_KINDS = ("newton", "lbfgs")
+# oedo settings by row name: the solver, and what else it sets. "lbfgs-newton" is L-BFGS down to a
+# relative residual of 1e-6, then Newton to the target (which certifies the minimum): a random
+# start's relative residual is O(1) here, below the default threshold of the approach (100), so it
+# is asked for explicitly, with no budget.
+OEDO_KINDS = {
+    "newton": {"solver.kind": "newton"},
+    "lbfgs": {"solver.kind": "lbfgs"},
+    "lbfgs-newton": {"solver.kind": "newton", "solver.lbfgs_approach": "1e-6", "solver.lbfgs_approach_from": "0",
+                     "solver.lbfgs_approach_budget": "1e6"},
+}
 
 LAMMPS_INPUT = """\
 # oedo peer benchmark: {name}
@@ -179,7 +188,7 @@ def run_oedo(oedo, kind, start_txt, box, n, work, tag, timeout):
         "initial.kind": "file", "initial.file": start_txt, "loading.model": "bulk", "loading.box": "fixed",
         "box.Lx": f"{box:.17g}", "box.Ly": f"{box:.17g}", "box.Lz": f"{box:.17g}", "bonds.mode": "none", "system.n_t": "0",
         "core.hard_limit": "false", "core.k_c": "1", "pressure.P_1": "2", "pressure.P_max": "2",
-        "solver.tolerance": f"{tol:.17g}", "solver.kind": kind,
+        "solver.tolerance": f"{tol:.17g}", **OEDO_KINDS[kind],
     }
     cmd = [oedo, "run", "-q"]
     for k, v in sets.items():
@@ -187,7 +196,7 @@ def run_oedo(oedo, kind, start_txt, box, n, work, tag, timeout):
     cmd += ["-o", out]
     rc, wall, cpu = run_timed(cmd, timeout, os.path.join(work, f"{tag}.out"))
     row = {"code": f"oedo {kind}", "exact": True, "wall": wall, "cpu": cpu,
-           "setting": f"solver.kind={kind}, solver.tolerance={tol:.3g} (max |F_i|)"}
+           "setting": ", ".join(f"{k}={v}" for k, v in OEDO_KINDS[kind].items()) + f", solver.tolerance={tol:.3g} (max |F_i|)"}
     if rc is None:
         row["status"] = f"timeout {timeout:g} s"
         return row
@@ -389,6 +398,10 @@ def main() -> int:
         return 2
     lmp_configs = [c for c in args.lammps.split(",") if c]
     oedo_kinds = [c for c in args.oedo.split(",") if c]
+    for c in oedo_kinds:
+        if c not in OEDO_KINDS:
+            print(f"peer: unknown oedo setting {c}; known: {', '.join(OEDO_KINDS)}", file=sys.stderr)
+            return 2
     for c in lmp_configs:
         if c not in LAMMPS_CONFIGS:
             print(f"peer: unknown LAMMPS config {c}; known: {', '.join(LAMMPS_CONFIGS)}", file=sys.stderr)

@@ -5,7 +5,7 @@
 #   N defaults to 1000 4000; phi = 0.645 0.70, seed 1 (peer.py --phi/--seed to change).
 #   OEDO=path/to/oedo (default build/oedo), LMP=lmp, PEER_TIMEOUT=600 (seconds per run),
 #   PEER_LAMMPS=fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-forcezero,fire-verlet-table
-#   (the LAMMPS settings run, see peer.py), PEER_OEDO=newton,lbfgs.
+#   (the LAMMPS settings run, see peer.py), PEER_OEDO=newton,lbfgs,lbfgs-newton.
 # Prints one table and writes bench/peer/results.md; work files go to a new /tmp/oedo-peer.*.
 # Runs one serial process at a time (OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1).
 set -euo pipefail
