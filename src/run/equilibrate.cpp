@@ -45,6 +45,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   LbfgsOptions lo;
   lo.tolerance = solver.tolerance;
   lo.max_evaluations = solver.max_evaluations;
+  lo.memory = solver.lbfgs_memory;
   if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
   if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
   // Far from equilibrium (a fresh sediment collapsing, a random start) Newton's trust region crawls

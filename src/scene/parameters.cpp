@@ -326,6 +326,9 @@ std::vector<Parameter> make_registry() {
       "solver.max_evaluations", [](auto& s) -> auto& { return s.solver.max_evaluations; }, "1",
       "lbfgs: energy evaluations per minimization", closed(1, 1e9)));
   r.push_back(number(
+      "solver.lbfgs_memory", [](auto& s) -> auto& { return s.solver.lbfgs_memory; }, "1",
+      "lbfgs (and Newton's L-BFGS approach): correction pairs kept", closed(1, 1000)));
+  r.push_back(number(
       "solver.max_passes", [](auto& s) -> auto& { return s.solver.max_passes; }, "1",
       "implicit solvers: minimize + bond pass cycles per pressure before giving up", closed(1, 1e9)));
   r.push_back(number(

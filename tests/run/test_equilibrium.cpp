@@ -366,6 +366,21 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
   }
 }
 
+// solver.lbfgs_memory reaches NLopt: the same start, two memories, two paths, both converged.
+TEST(LbfgsMemory, TheSceneKeyChangesThePath) {
+  std::vector<int> iterations;
+  for (const char* memory : {"solver.lbfgs_memory=3", "solver.lbfgs_memory=10"}) {
+    const Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
+                                    "bonds.fragility=1", "solver.kind=lbfgs", "solver.max_passes=1", memory});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+    EXPECT_EQ(r.last.termination, Termination::converged) << memory << ": " << r.last.message;
+    iterations.push_back(r.iterations);
+  }
+  EXPECT_NE(iterations[0], iterations[1]);
+}
+
 struct ZeroModeCase {
   std::string name;
   std::vector<std::string> overrides;

@@ -74,6 +74,7 @@ struct Scene {
     double tolerance = 1e-10;    ///< relative residual force (implicit solvers)
     int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
+    int lbfgs_memory = 10;         ///< L-BFGS correction pairs (NLopt's vector storage)
     int max_passes = 500;        ///< minimize + bond pass cycles per pressure
     int threads = 1;             ///< threads for the bond and core terms; results depend on the count
     /// newton: L-BFGS first, down to this relative residual (0 = off), for the minimizations that
