@@ -344,7 +344,7 @@ std::vector<Parameter> make_registry() {
   r.push_back(number(
       "solver.lbfgs_approach_from", [](auto& s) -> auto& { return s.solver.lbfgs_approach_from; }, "1",
       "newton: the L-BFGS approach runs only where a minimization starts above this relative residual (a fresh "
-      "sediment, a random start; 0 = always)",
+      "sediment's collapse starts at 1e3-4e3, a settled state under the next pressure at 0.2-30; 0 = always)",
       closed(0, 1e300)));
   r.push_back(number(
       "solver.lbfgs_approach_budget", [](auto& s) -> auto& { return s.solver.lbfgs_approach_budget; }, "1",
