@@ -48,11 +48,11 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   lo.memory = solver.lbfgs_memory;
   if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
   if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
-  // Far from equilibrium (a fresh sediment collapsing, a random start) Newton's trust region crawls
-  // through indefinite Hessians: 3445 iterations, 32 s, for the default sediment's first pass. L-BFGS
-  // covers that ground in 7407 evaluations, 6.7 s, and Newton then converges in 7 iterations. Near
-  // equilibrium (a settled state under the next pressure, relative residual 0.2-20) Newton needs
-  // 5-100 iterations where L-BFGS needs thousands of evaluations, hence the threshold
+  // Far from equilibrium (a fresh sediment collapsing, relative residual 1e3-4e3) Newton's trust
+  // region crawls through indefinite Hessians: 3445 iterations, 32 s, for the default sediment's
+  // first pass. L-BFGS covers that ground in 7407 evaluations, 6.7 s, and Newton then converges in 7
+  // iterations. Near equilibrium (a settled state under the next pressure, relative residual 0.2-30)
+  // Newton needs 5-500 iterations where L-BFGS needs thousands of evaluations, hence the threshold
   // (bench/README.md has the numbers).
   MinimizeSummary approach;
   bool approached = false;
