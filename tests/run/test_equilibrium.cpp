@@ -22,6 +22,15 @@ namespace {
 
 Scene scene_with(const std::vector<std::string>& overrides) { return load_scene(std::nullopt, overrides); }
 
+/// The small breakable sediment several tests share: 32 spheres from two aggregates of 16, 100 pins
+/// each, a 5 x 5 box, E_d/E_o = 1; `extra` overrides follow.
+Scene small_sediment(const std::vector<std::string>& extra) {
+  std::vector<std::string> all = {"system.N=32", "initial.N_a=16", "system.n_t=100",
+                                  "box.Lx=5",    "box.Ly=5",       "bonds.fragility=1"};
+  all.insert(all.end(), extra.begin(), extra.end());
+  return scene_with(all);
+}
+
 /// b moved rigidly onto a: translated (walls too) so the centroids coincide and turned about z by the
 /// angle that best superposes the lateral positions (orientations turned with it). A lone body between
 /// frictionless walls in a periodic box has four exact zero modes: the three translations and the
@@ -246,9 +255,7 @@ TEST(SlabLoading, ALoneTetrahedronTurnsOverAndTheSlabsSwap) {
 class ImplicitResidual : public ::testing::TestWithParam<SolverKind> {};
 
 TEST_P(ImplicitResidual, SmallBreakableCompactionReaches1e9EveryStep) {
-  Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
-                            "bonds.fragility=1", "pressure.P_1=0.05", "pressure.ratio=2", "pressure.P_max=6",
-                            "solver.tolerance=1e-10"});
+  Scene scene = small_sediment({"pressure.P_1=0.05", "pressure.ratio=2", "pressure.P_max=6", "solver.tolerance=1e-10"});
   scene.solver.kind = GetParam();
   const Model model = Model::from_scene(scene);
   State s = build_initial_state(scene, model);
@@ -268,8 +275,7 @@ INSTANTIATE_TEST_SUITE_P(Solvers, ImplicitResidual, ::testing::Values(SolverKind
                          });
 
 TEST(ExplicitResidual, IsReportedWhateverItIs) {
-  Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
-                            "bonds.fragility=1", "solver.kind=explicit"});
+  Scene scene = small_sediment({"solver.kind=explicit"});
   const Model model = Model::from_scene(scene);
   State s = build_initial_state(scene, model);
   const StepReport r = equilibrate(s, model, 0.1, scene.solver);
@@ -281,8 +287,7 @@ TEST(ExplicitResidual, IsReportedWhateverItIs) {
 
 TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
   for (const char* kind : {"newton", "lbfgs", "explicit"}) {
-    Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
-                              "bonds.fragility=1", std::string("solver.kind=") + kind});
+    Scene scene = small_sediment({std::string("solver.kind=") + kind});
     const Model model = Model::from_scene(scene);
     State s = build_initial_state(scene, model);
     std::vector<StepProgress> seen;
@@ -314,11 +319,9 @@ TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
 // The L-BFGS approach runs where a minimization starts far from equilibrium (above
 // solver.lbfgs_approach_from), within its budget of evaluations per dof, and nowhere else.
 TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
-  const std::vector<std::string> small = {"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5",
-                                          "box.Ly=5", "bonds.fragility=1", "solver.kind=newton"};
-  auto with = [&](std::vector<std::string> extra) {
-    extra.insert(extra.begin(), small.begin(), small.end());
-    return scene_with(extra);
+  auto with = [](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), "solver.kind=newton");
+    return small_sediment(extra);
   };
   auto approach_evaluations = [](const std::string& message) {
     const auto at = message.find("L-BFGS down to");
@@ -326,8 +329,8 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
     const auto in = message.find(" in ", at);
     return std::stoi(message.substr(in + 4));
   };
-  // One pass from the fresh sediment: the approach runs, and stops at its budget (this sediment
-  // needs about 10^5 L-BFGS evaluations to reach 1e-2), then Newton converges.
+  // One pass from the fresh sediment: the approach runs, and stops at its budget (this first pass
+  // needs 2864 L-BFGS evaluations to reach 1e-2 without one, measured), then Newton converges.
   for (const double budget : {1.0, 4.0}) {
     const Scene scene = with({"solver.max_passes=1", fmt::format("solver.lbfgs_approach_budget={}", budget)});
     const Model model = Model::from_scene(scene);
@@ -370,8 +373,7 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
 TEST(LbfgsMemory, TheSceneKeyChangesThePath) {
   std::vector<int> iterations;
   for (const char* memory : {"solver.lbfgs_memory=3", "solver.lbfgs_memory=10"}) {
-    const Scene scene = scene_with({"system.N=32", "initial.N_a=16", "system.n_t=100", "box.Lx=5", "box.Ly=5",
-                                    "bonds.fragility=1", "solver.kind=lbfgs", "solver.max_passes=1", memory});
+    const Scene scene = small_sediment({"solver.kind=lbfgs", "solver.max_passes=1", memory});
     const Model model = Model::from_scene(scene);
     State s = build_initial_state(scene, model);
     const StepReport r = equilibrate(s, model, 0.1, scene.solver);
