@@ -35,9 +35,8 @@ int main(int argc, char** argv) {
                "count the final Hessian's near-zero modes, as a lone minimize_newton does (a compaction step's "
                "passes do not; it counts once per step)");
   oedo::NewtonOptions defaults;
-  double max_step = defaults.max_step, accept_ratio = defaults.accept_ratio;
+  double max_step = defaults.max_step;
   app.add_option("--max-step", max_step, "NewtonOptions::max_step, the trust radius's cap")->capture_default_str();
-  app.add_option("--accept-ratio", accept_ratio, "NewtonOptions::accept_ratio")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -59,7 +58,6 @@ int main(int argc, char** argv) {
       options.max_iterations = scene.solver.max_iterations;
       options.count_zero_modes = zero_modes;
       options.max_step = max_step;
-      options.accept_ratio = accept_ratio;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
