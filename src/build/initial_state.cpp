@@ -113,13 +113,15 @@ State build_initial_state(const Scene& scene, const Model& model) {
   // by random sequential addition costs more than a soft-sphere minimization).
   const int n_t = model.bond_mode == BondMode::none ? 0 : scene.system.pins_per_sphere;
   state.pins_per_sphere = n_t;
-  state.pins.reserve(static_cast<std::size_t>(N) * n_t);
+  std::vector<Eigen::Vector3d> all_pins;
+  all_pins.reserve(static_cast<std::size_t>(N) * n_t);
   PinSampler sampler(n_t, scene.system.theta_min);
   Rng pin_rng = make_stream(scene.seed, RngStream::pins);
   for (int i = 0; i < N; ++i) {
     const auto pins = sampler.sample(pin_rng);
-    state.pins.insert(state.pins.end(), pins.begin(), pins.end());
+    all_pins.insert(all_pins.end(), pins.begin(), pins.end());
   }
+  state.set_pins(std::move(all_pins));
   state.bonds = BondList(N, n_t);
 
   if (scene.loading.model == LoadingModel::piston) {

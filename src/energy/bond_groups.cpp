@@ -26,15 +26,19 @@ std::vector<int> grouped_by_pair(const std::vector<Bond>& bonds, int n_spheres) 
 
 }  // namespace
 
-void BondGroups::update(const std::vector<Bond>& bonds, int n_spheres) {
-  if (n_spheres == n_spheres_ && bonds == source_) return;
+void BondGroups::update(const State& state) {
+  const std::vector<Bond>& bonds = state.bonds.bonds();
+  if (state.size() == n_spheres_ && state.bonds.version() == version_ &&
+      state.shared_pins() == source_pins_)
+    return;
   ++rebuilds_;
-  source_ = bonds;
-  n_spheres_ = n_spheres;
+  version_ = state.bonds.version();
+  source_pins_ = state.shared_pins();
+  n_spheres_ = state.size();
   pairs_.clear();
   pins_.clear();
   pins_.reserve(bonds.size());
-  for (int u : grouped_by_pair(bonds, n_spheres)) {
+  for (int u : grouped_by_pair(bonds, n_spheres_)) {
     const Bond& b = bonds[u];
     // Bonds of one (i, j) are adjacent; two images of one j (a box under 2 diameters) are not
     // grouped together, only split where they alternate.
@@ -42,7 +46,7 @@ void BondGroups::update(const std::vector<Bond>& bonds, int n_spheres) {
       const int at = static_cast<int>(pins_.size());
       pairs_.push_back(Pair{b.i, b.j, b.image, at, at});
     }
-    pins_.push_back(Pins{b.p, b.q});
+    pins_.push_back(Pins{state.pin(b.i, b.p), state.pin(b.j, b.q), b.p, b.q});
     pairs_.back().end = static_cast<int>(pins_.size());
   }
 }

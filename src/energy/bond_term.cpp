@@ -111,7 +111,7 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
                        BondGroups* groups) {
   BondGroups local;
   BondGroups& grouped = groups ? *groups : local;
-  grouped.update(state.bonds.bonds(), state.size());
+  grouped.update(state);
   const auto& pairs = grouped.pairs();
   const auto& pins = grouped.pins();
   const bool hessian = out.need == Need::hessian;
@@ -128,8 +128,8 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
       const Eigen::Vector3d c = state.separation(pair.i, pair.j, pair.image);
       PairSums sums;
       for (int u = pair.begin; u < pair.end; ++u) {
-        const Eigen::Vector3d s_i = model.a * (rotation[pair.i] * state.pin(pair.i, pins[u].p));
-        const Eigen::Vector3d s_j = model.a * (rotation[pair.j] * state.pin(pair.j, pins[u].q));
+        const Eigen::Vector3d s_i = model.a * (rotation[pair.i] * pins[u].u_i);
+        const Eigen::Vector3d s_j = model.a * (rotation[pair.j] * pins[u].u_j);
         const Eigen::Vector3d b = c + s_j - s_i;
         const double l = b.norm(), stretch = l - model.l_o;
         total += 0.5 * model.k * stretch * stretch;

@@ -114,9 +114,9 @@ OutputFile::Impl& OutputFile::live(const char* operation) const {
 OutputFile OutputFile::create(const fs::path& path, const RunHeader& header, const State& state) {
   const std::size_t n = state.position.size();
   const int n_t = state.pins_per_sphere;
-  if (n_t < 0 || state.pins.size() != n * static_cast<std::size_t>(n_t))
+  if (n_t < 0 || state.pins().size() != n * static_cast<std::size_t>(n_t))
     throw std::logic_error(
-        "OutputFile::create: the state has " + std::to_string(state.pins.size()) +
+        "OutputFile::create: the state has " + std::to_string(state.pins().size()) +
         " pins, expected N * n_t = " + std::to_string(n) + " * " + std::to_string(n_t));
   h5::ErrorSilencer quiet;
   auto impl = std::make_unique<Impl>();
@@ -142,8 +142,8 @@ OutputFile OutputFile::create(const fs::path& path, const RunHeader& header, con
     h5::write_attribute(w, root.get(), "created_by", std::string("oedo ") + kVersion);
   }
   std::vector<double> pins;
-  pins.reserve(3 * state.pins.size());
-  for (const Eigen::Vector3d& u : state.pins) pins.insert(pins.end(), {u.x(), u.y(), u.z()});
+  pins.reserve(3 * state.pins().size());
+  for (const Eigen::Vector3d& u : state.pins()) pins.insert(pins.end(), {u.x(), u.y(), u.z()});
   h5::write_dataset(w, f, layout::kPins, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                     {n, static_cast<hsize_t>(n_t), 3}, pins.data());
   {

@@ -155,8 +155,7 @@ State read_snapshot(const std::filesystem::path& path, int k) {
 
   State state;
   state.pins_per_sphere = e.pins_per_sphere;
-  state.pins =
-      to_vectors(h5::read_dataset<double>(w, f, layout::kPins, {n, e.pins_per_sphere, 3}, nullptr));
+  state.set_pins(to_vectors(h5::read_dataset<double>(w, f, layout::kPins, {n, e.pins_per_sphere, 3}, nullptr)));
   state.position =
       to_vectors(h5::read_dataset<double>(w, f, group_name + "/position", {n, 3}, nullptr));
   const std::vector<double> q =

@@ -30,7 +30,7 @@ TEST(InitialState, FrictionlessSpheresCarryNoPins) {
   scene.bonds.mode = BondMode::none;
   const State s = build(scene);
   EXPECT_EQ(s.pins_per_sphere, 0);
-  EXPECT_TRUE(s.pins.empty());
+  EXPECT_TRUE(s.pins().empty());
   EXPECT_EQ(s.bonds.size(), 0);
 }
 
@@ -41,8 +41,8 @@ TEST(InitialState, DefaultSediment) {
   EXPECT_EQ(s.orientation.size(), s.position.size());
   EXPECT_EQ(s.aggregate.size(), s.position.size());
   EXPECT_EQ(s.pins_per_sphere, scene.system.pins_per_sphere);
-  ASSERT_EQ(s.pins.size(), static_cast<std::size_t>(s.size()) * scene.system.pins_per_sphere);
-  for (const auto& u : s.pins) ASSERT_NEAR(u.norm(), 1.0, 1e-14);
+  ASSERT_EQ(s.pins().size(), static_cast<std::size_t>(s.size()) * scene.system.pins_per_sphere);
+  for (const auto& u : s.pins()) ASSERT_NEAR(u.norm(), 1.0, 1e-14);
   EXPECT_FALSE(s.box.periodic_z);
   EXPECT_EQ(s.box.length.x(), scene.box.Lx);
   EXPECT_EQ(s.box.length.y(), scene.box.Ly);
@@ -62,13 +62,13 @@ TEST(InitialState, SameSeedSameStateOtherSeedDiffers) {
   scene.system.N = 120;
   const State a = build(scene), b = build(scene);
   EXPECT_EQ(a.position, b.position);
-  EXPECT_EQ(a.pins, b.pins);
+  EXPECT_EQ(a.pins(), b.pins());
   EXPECT_EQ(a.aggregate, b.aggregate);
   EXPECT_EQ(a.bonds.bonds(), b.bonds.bonds());
   scene.seed = 2;
   const State c = build(scene);
   EXPECT_NE(a.position, c.position);
-  EXPECT_NE(a.pins, c.pins);
+  EXPECT_NE(a.pins(), c.pins());
 }
 
 TEST(InitialState, PinsDoNotShiftPositions) {
@@ -79,7 +79,7 @@ TEST(InitialState, PinsDoNotShiftPositions) {
   scene.system.theta_min = 0.3;
   const State b = build(scene);
   EXPECT_EQ(a.position, b.position);
-  EXPECT_NE(a.pins.size(), b.pins.size());
+  EXPECT_NE(a.pins().size(), b.pins().size());
 }
 
 TEST(InitialState, NoBondsInModeNone) {

@@ -22,7 +22,7 @@ TEST(BondGroups, EveryBondSitsInOneContiguousGroupOfItsPair) {
   const auto& bonds = s.state.bonds.bonds();
   ASSERT_GT(bonds.size(), 1000u);
   BondGroups groups;
-  groups.update(bonds, s.state.size());
+  groups.update(s.state);
   // The bonds as (i, j, image, p, q), against what the groups hold.
   std::multiset<std::tuple<int, int, std::array<int, 3>, int, int>> want, got;
   for (const Bond& b : bonds) want.insert({b.i, b.j, b.image, b.p, b.q});
@@ -33,8 +33,12 @@ TEST(BondGroups, EveryBondSitsInOneContiguousGroupOfItsPair) {
     EXPECT_LT(pair.begin, pair.end);
     next = pair.end;
     EXPECT_TRUE(seen.insert({pair.i, pair.j, pair.image}).second) << "pair " << pair.i << "-" << pair.j << " split";
-    for (int u = pair.begin; u < pair.end; ++u)
-      got.insert({pair.i, pair.j, pair.image, groups.pins()[u].p, groups.pins()[u].q});
+    for (int u = pair.begin; u < pair.end; ++u) {
+      const BondGroups::Pins& pins = groups.pins()[u];
+      got.insert({pair.i, pair.j, pair.image, pins.p, pins.q});
+      EXPECT_TRUE(pins.u_i == s.state.pin(pair.i, pins.p) && pins.u_j == s.state.pin(pair.j, pins.q))
+          << "the pin vectors of bond " << u;
+    }
   }
   EXPECT_EQ(next, static_cast<int>(bonds.size()));
   EXPECT_TRUE(got == want);
@@ -60,16 +64,29 @@ TEST(BondGroups, AKeptCacheFollowsTheBondList) {
   for (std::size_t k = 0; k < after.triplets.size(); ++k) ASSERT_EQ(after.triplets[k].value(), fresh.triplets[k].value()) << k;
 }
 
-TEST(BondGroups, SameBondsAreNotRegrouped) {
+TEST(BondGroups, SameBondsAndPinsAreNotRegrouped) {
   const Sediment s = small_sediment();
   BondGroups groups;
-  groups.update(s.state.bonds.bonds(), s.state.size());
-  groups.update(s.state.bonds.bonds(), s.state.size());
+  groups.update(s.state);
+  State copy = s.state;  // a Newton trial: the same bonds and the same shared pins
+  groups.update(copy);
   EXPECT_EQ(groups.rebuilds(), 1);
-  std::vector<Bond> fewer = s.state.bonds.bonds();
-  fewer.pop_back();
-  groups.update(fewer, s.state.size());
-  EXPECT_EQ(groups.rebuilds(), 2);
+
+  std::vector<char> last(copy.bonds.size(), 0);
+  last.back() = 1;
+  copy.bonds.remove_if_flagged(last);
+  groups.update(copy);
+  EXPECT_EQ(groups.rebuilds(), 2) << "one bond fewer";
+  groups.update(s.state);
+  EXPECT_EQ(groups.rebuilds(), 3) << "back to the original bonds";
+
+  State turned = s.state;  // same bonds, every pin turned
+  std::vector<Eigen::Vector3d> pins = turned.pins();
+  for (Eigen::Vector3d& u : pins) u = Eigen::Vector3d(u.y(), u.z(), u.x());
+  turned.set_pins(pins);
+  groups.update(turned);
+  EXPECT_EQ(groups.rebuilds(), 4) << "same bonds, other pins";
+  EXPECT_TRUE(groups.pins().front().u_i == turned.pin(groups.pairs().front().i, groups.pins().front().p));
 }
 
 }  // namespace

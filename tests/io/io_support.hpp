@@ -36,8 +36,9 @@ inline State random_state(int n, int n_t, std::uint64_t seed) {
   s.position[0].x() = -0.0;
   if (n > 1) s.position[1].y() = 5e-324;
   s.pins_per_sphere = n_t;
-  for (int k = 0; k < n * n_t; ++k)
-    s.pins.push_back(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
+  std::vector<Eigen::Vector3d> pins;
+  for (int k = 0; k < n * n_t; ++k) pins.push_back(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
+  s.set_pins(std::move(pins));
   s.bonds = BondList(n, n_t);
   for (int i = 0; i + 1 < n; ++i) s.bonds.add({i, 1, i + 1, 0});
   if (n > 2 && n_t > 3) s.bonds.add({0, 3, n - 1, 2});
@@ -61,9 +62,9 @@ inline void expect_same_state(const State& a, const State& b) {
     for (int c = 0; c < 4; ++c) EXPECT_EQ(bits(qa[c]), bits(qb[c])) << "orientation " << i;
   }
   ASSERT_EQ(a.pins_per_sphere, b.pins_per_sphere);
-  ASSERT_EQ(a.pins.size(), b.pins.size());
-  for (std::size_t k = 0; k < a.pins.size(); ++k)
-    expect_same_bits(a.pins[k], b.pins[k], "pin", static_cast<int>(k));
+  ASSERT_EQ(a.pins().size(), b.pins().size());
+  for (std::size_t k = 0; k < a.pins().size(); ++k)
+    expect_same_bits(a.pins()[k], b.pins()[k], "pin", static_cast<int>(k));
   EXPECT_EQ(a.aggregate, b.aggregate);
   EXPECT_EQ(a.slab, b.slab);
   EXPECT_EQ(a.bonds.bonds(), b.bonds.bonds());

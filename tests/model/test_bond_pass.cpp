@@ -26,8 +26,9 @@ State two_spheres(double gap, const std::vector<Eigen::Vector3d>& pins0, const s
   s.orientation.assign(2, Eigen::Quaterniond::Identity());
   s.aggregate = {0, 1};
   s.pins_per_sphere = static_cast<int>(pins0.size());
-  s.pins = pins0;
-  s.pins.insert(s.pins.end(), pins1.begin(), pins1.end());
+  std::vector<Eigen::Vector3d> pins = pins0;
+  pins.insert(pins.end(), pins1.begin(), pins1.end());
+  s.set_pins(std::move(pins));
   s.bonds = BondList(2, s.pins_per_sphere);
   return s;
 }
@@ -53,8 +54,9 @@ TEST(BondPass, NoPinHoldsTwoBondsAndSearchEqualsAllPinPairs) {
     // Many pins per sphere so that pins compete.
     std::mt19937_64 rng(seed);
     s.pins_per_sphere = 60;
-    s.pins.clear();
-    for (int i = 0; i < s.size() * s.pins_per_sphere; ++i) s.pins.push_back(testing::random_direction(rng));
+    std::vector<Eigen::Vector3d> pins;
+    for (int i = 0; i < s.size() * s.pins_per_sphere; ++i) pins.push_back(testing::random_direction(rng));
+    s.set_pins(std::move(pins));
     s.bonds = BondList(s.size(), s.pins_per_sphere);
     create_bonds(s, m);
     ASSERT_GT(s.bonds.size(), 0);

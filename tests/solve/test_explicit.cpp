@@ -35,10 +35,12 @@ State two_bonded_spheres(const Model& m, double overlap, double wall_overlap, do
   s.aggregate = {0, 0};
   s.pins_per_sphere = 4;
   const double polar = 70.0 * std::numbers::pi / 180.0;
+  std::vector<Eigen::Vector3d> pins;
   for (int side : {1, -1})
     for (int k = 0; k < 4; ++k)
-      s.pins.push_back(Eigen::Vector3d(side * std::cos(polar), std::sin(polar) * std::cos(k * std::numbers::pi / 2),
-                                       std::sin(polar) * std::sin(k * std::numbers::pi / 2)));
+      pins.push_back(Eigen::Vector3d(side * std::cos(polar), std::sin(polar) * std::cos(k * std::numbers::pi / 2),
+                                     std::sin(polar) * std::sin(k * std::numbers::pi / 2)));
+  s.set_pins(std::move(pins));
   s.bonds = BondList(2, 4);
   for (int p = 0; p < 4; ++p) s.bonds.add({0, p, 1, p});
   s.has_walls = true;
@@ -257,8 +259,10 @@ TEST(ExplicitBonds, DofsFollowANewBond) {
   const Model m = model_for(LoadingModel::piston, BondMode::breakable);
   State s = two_bonded_spheres(m, 0.01, 0.01, 0.0);
   s.bonds = BondList(2, 4);
-  s.pins[0] = Eigen::Vector3d(1, 0, 0);  // facing across the contact: 0.01 apart, within l_a
-  s.pins[4] = Eigen::Vector3d(-1, 0, 0);
+  std::vector<Eigen::Vector3d> pins = s.pins();
+  pins[0] = Eigen::Vector3d(1, 0, 0);  // facing across the contact: 0.01 apart, within l_a
+  pins[4] = Eigen::Vector3d(-1, 0, 0);
+  s.set_pins(std::move(pins));
   ASSERT_EQ(DofMap::build(s, m).rotating_spheres(), 0);
   int first_rotating_step = -1;
   ExplicitOptions options;

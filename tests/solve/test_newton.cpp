@@ -39,8 +39,9 @@ State spheres(const std::vector<Eigen::Vector3d>& x, const Eigen::Vector3d& box,
 void add_random_pins_and_bonds(State& s, const Model& m, int n_t, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   s.pins_per_sphere = n_t;
-  s.pins.clear();
-  for (int i = 0; i < s.size() * n_t; ++i) s.pins.push_back(testing::random_direction(rng));
+  std::vector<Eigen::Vector3d> pins;
+  for (int i = 0; i < s.size() * n_t; ++i) pins.push_back(testing::random_direction(rng));
+  s.set_pins(std::move(pins));
   s.bonds = BondList(s.size(), n_t);
   create_bonds(s, m);
 }
@@ -239,7 +240,9 @@ TEST(Newton, NonFiniteEnergyFailsNamingTheTerm) {
   add_random_pins_and_bonds(s, m, 200, 3);
   ASSERT_GT(s.bonds.size(), 0);
   const Bond b = s.bonds.bonds()[0];
-  s.pins[static_cast<std::size_t>(b.i) * s.pins_per_sphere + b.p].x() = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector3d> pins = s.pins();
+  pins[static_cast<std::size_t>(b.i) * s.pins_per_sphere + b.p].x() = std::numeric_limits<double>::quiet_NaN();
+  s.set_pins(std::move(pins));
   const MinimizeSummary r = minimize_newton(s, DofMap::build(s, m), Enthalpy(m, 0.0), NewtonOptions{});
   EXPECT_EQ(r.termination, Termination::failure);
   EXPECT_NE(r.message.find("bond energy"), std::string::npos) << r.message;

@@ -55,7 +55,7 @@ Tetrahedron bonded_tetrahedron(bool with_rattler = false) {
   State& s = t.state;
   s.box.length = Eigen::Vector3d(6.0, 6.0, 0.0);
   s.pins_per_sphere = 3 * kRing;
-  s.pins.assign(4 * s.pins_per_sphere, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> pins(4 * s.pins_per_sphere, Eigen::Vector3d::Zero());
   std::vector<int> next(4, 0);
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
@@ -64,8 +64,8 @@ Tetrahedron bonded_tetrahedron(bool with_rattler = false) {
       auto side = [&](double phi) { return std::sin(kAlpha) * (std::cos(phi) * e1 + std::sin(phi) * e2); };
       for (int k = 0; k < kRing; ++k) {
         const double phi = 2.0 * std::numbers::pi * k / kRing;
-        s.pins[i * s.pins_per_sphere + next[i]++] = std::cos(kAlpha) * n + side(phi);
-        s.pins[j * s.pins_per_sphere + next[j]++] = -std::cos(kAlpha) * n + side(phi + kTwist);
+        pins[i * s.pins_per_sphere + next[i]++] = std::cos(kAlpha) * n + side(phi);
+        pins[j * s.pins_per_sphere + next[j]++] = -std::cos(kAlpha) * n + side(phi + kTwist);
       }
     }
   // Bonds form at edge 1.2 (each pin's partner, kTwist ahead, is its nearest free pin: the next
@@ -74,8 +74,9 @@ Tetrahedron bonded_tetrahedron(bool with_rattler = false) {
   const double top = centre.z() + t.edge * unit[3].z() + a;
   if (with_rattler) {
     s.position.emplace_back(0.5, 0.5, 0.5 * (centre.z() - a + top));
-    s.pins.resize(s.pins.size() + s.pins_per_sphere, Eigen::Vector3d::UnitZ());
+    pins.resize(pins.size() + s.pins_per_sphere, Eigen::Vector3d::UnitZ());
   }
+  s.set_pins(std::move(pins));
   const int n = s.size();
   s.orientation.assign(n, Eigen::Quaterniond::Identity());
   s.aggregate.assign(n, 0);

@@ -39,11 +39,13 @@ inline State random_cluster(std::uint64_t seed, const Model& model, int n = 6, d
     if (ok) s.position.push_back(x);
   }
   s.pins_per_sphere = 4;
+  std::vector<Eigen::Vector3d> pins;
   for (int i = 0; i < n; ++i) {
     s.orientation.push_back(Eigen::Quaterniond(Eigen::AngleAxisd(6.0 * uni(rng), random_direction(rng))));
     s.aggregate.push_back(0);
-    for (int p = 0; p < s.pins_per_sphere; ++p) s.pins.push_back(random_direction(rng));
+    for (int p = 0; p < s.pins_per_sphere; ++p) pins.push_back(random_direction(rng));
   }
+  s.set_pins(std::move(pins));
   s.bonds = BondList(n, s.pins_per_sphere);
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)

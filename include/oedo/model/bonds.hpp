@@ -25,6 +25,9 @@ class BondList {
   int size() const { return static_cast<int>(bonds_.size()); }
   bool pin_free(int sphere, int pin) const { return owner_[index(sphere, pin)] < 0; }
   int pins_per_sphere() const { return pins_per_sphere_; }
+  /// Changes at every add, remove or clear, to a value no list has had before; copies keep it. Two
+  /// lists with the same version hold the same bonds, so a cache can compare this one number.
+  std::uint64_t version() const { return version_; }
 
   /// Adds a bond; both pins must be free and the spheres distinct.
   void add(const Bond& b);
@@ -39,7 +42,10 @@ class BondList {
   std::size_t index(int sphere, int pin) const {
     return static_cast<std::size_t>(sphere) * pins_per_sphere_ + pin;
   }
+  void changed();
+
   int pins_per_sphere_ = 0;
+  std::uint64_t version_ = 0;  ///< 0: no bond was ever added (the list is empty)
   std::vector<Bond> bonds_;
   std::vector<int> owner_;  ///< bond index holding each pin, -1 if free
 };

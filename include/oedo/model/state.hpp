@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <vector>
 
 #include "oedo/model/bonds.hpp"
@@ -29,15 +30,22 @@ struct State {
   std::vector<Eigen::Quaterniond> orientation;  ///< unit quaternions, body to world
   std::vector<int> aggregate;                   ///< aggregate each sphere came from
   int pins_per_sphere = 0;
-  std::vector<Eigen::Vector3d> pins;            ///< body-frame unit vectors, N * n_t
   BondList bonds;
   bool has_walls = false;
   Walls walls;
   SlabMembership slab;  ///< empty unless the slab model is used
 
   int size() const { return static_cast<int>(position.size()); }
+  /// Body-frame unit vectors, N * n_t, sphere by sphere. They never change during a run, so every
+  /// copy of a state (a Newton trial, a bond pass's) shares them: replace them whole with set_pins.
+  const std::vector<Eigen::Vector3d>& pins() const { return *pins_; }
+  void set_pins(std::vector<Eigen::Vector3d> pins) {
+    pins_ = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(pins));
+  }
+  /// The shared pins themselves: two states with the same pointer have the same pins (caches key on it).
+  const std::shared_ptr<const std::vector<Eigen::Vector3d>>& shared_pins() const { return pins_; }
   const Eigen::Vector3d& pin(int sphere, int p) const {
-    return pins[static_cast<std::size_t>(sphere) * pins_per_sphere + p];
+    return (*pins_)[static_cast<std::size_t>(sphere) * pins_per_sphere + p];
   }
   /// Centre separation x_j + image L - x_i of sphere i and that periodic image of sphere j.
   Eigen::Vector3d separation(int i, int j, const std::array<int, 3>& image) const {
@@ -52,6 +60,9 @@ struct State {
   Eigen::Vector3d pin_offset(int sphere, int p, double a) const {
     return a * (orientation[sphere] * pin(sphere, p));
   }
+
+ private:
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> pins_ = std::make_shared<const std::vector<Eigen::Vector3d>>();
 };
 
 }  // namespace oedo
