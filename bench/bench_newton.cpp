@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   oedo::NewtonOptions defaults;
   double max_step = defaults.max_step;
   app.add_option("--max-step", max_step, "NewtonOptions::max_step, the trust radius's cap")->capture_default_str();
+  double pattern_margin = defaults.pattern_margin;
+  app.add_option("--pattern-margin", pattern_margin, "NewtonOptions::pattern_margin")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
       options.max_iterations = scene.solver.max_iterations;
       options.count_zero_modes = zero_modes;
       options.max_step = max_step;
+      options.pattern_margin = pattern_margin;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);

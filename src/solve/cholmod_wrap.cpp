@@ -141,7 +141,8 @@ Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet
   return h;
 }
 
-bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group) {
+bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group,
+                                      const std::vector<std::pair<int, int>>& reserved) {
   const int n = static_cast<int>(h.cols());
   const int n_groups = n > 0 ? group.back() + 1 : 0;
   std::vector<std::vector<int>> rows(n_groups);
@@ -159,7 +160,14 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
       rows[gc].push_back(gr);
     }
   }
-  for (auto& r : rows) std::sort(r.begin(), r.end());
+  for (auto [gr, gc] : reserved) {
+    if (gr > gc) std::swap(gr, gc);
+    rows[gc].push_back(gr);
+  }
+  for (auto& r : rows) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
   if (a_ && group == group_) {
     // Contacts open and close from one iteration to the next: a pattern that only grows keeps
     // the symbolic analysis, as long as the blocks held for absent contacts stay few.

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace oedo::detail {
@@ -95,8 +96,10 @@ class UpperBlockMatrix {
   /// h: the upper triangle is read, the lower ignored. group[d] = group of dof d, nondecreasing in
   /// d. The pattern covers h's and grows by the blocks h adds, while it holds at most kPatternSlack
   /// times the blocks h needs (else it is rebuilt to fit h). Returns true if the pattern changed
-  /// (or was built for the first time): a new symbolic analysis is then needed.
-  bool update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group);
+  /// (or was built for the first time): a new symbolic analysis is then needed. `reserved`: blocks
+  /// (group, group) the pattern holds whether or not h fills them (contacts about to close).
+  bool update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group,
+                      const std::vector<std::pair<int, int>>& reserved = {});
   static constexpr double kPatternSlack = 1.25;
 
   /// A = S H S on unpinned rows and columns (S = diag(scale), or 1 if scale is empty), 1 on the

@@ -190,6 +190,7 @@ class Solver {
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
   void accept(Evaluation&& ev);
+  void reserve_near_contacts();
   MinimizeSummary finish(Termination t, std::string message, bool certify);
 
   State& state_;
@@ -202,6 +203,7 @@ class Solver {
   detail::CholmodCommon common_;
   detail::UpperBlockMatrix matrix_;
   detail::CholmodFactor factor_;
+  std::vector<std::pair<int, int>> reserved_;  ///< pattern blocks of the near contacts (pattern_margin)
 
   State trial_;  ///< the trial configuration (same pins and bonds as state_)
   Evaluation ev_;
@@ -234,6 +236,20 @@ bool Solver::try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, st
   return evaluate(trial_, need, ev, error);
 }
 
+void Solver::reserve_near_contacts() {
+  const NearContacts near = enthalpy_.near_contacts(state_, opt_.pattern_margin);
+  auto block = [&](int dof_a, int dof_b) {
+    if (dof_a >= 0 && dof_b >= 0) reserved_.emplace_back(group_[dof_a], group_[dof_b]);
+  };
+  for (const auto& [i, j] : near.pairs) {
+    block(dofs_.translation[i], dofs_.translation[j]);
+    block(dofs_.translation[i], dofs_.box_strain);
+    block(dofs_.translation[j], dofs_.box_strain);
+  }
+  for (int i : near.bottom) block(dofs_.translation[i], dofs_.wall_bottom);
+  for (int i : near.top) block(dofs_.translation[i], dofs_.wall_top);
+}
+
 void Solver::accept(Evaluation&& ev) {
   std::swap(state_.position, trial_.position);
   std::swap(state_.orientation, trial_.orientation);
@@ -251,7 +267,7 @@ Solver::Outcome Solver::newton_step() {
   sys.len = dof_lengths(state_, dofs_, model_.a);
   sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
                                 model_.k_c > 0.0 ? model_.k_c : model_.k);
-  if (matrix_.update_pattern(sys.h, group_)) {
+  if (matrix_.update_pattern(sys.h, group_, reserved_)) {
     ++statistics.analyses;
     if (!factor_.analyze(matrix_.get())) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
   }
@@ -297,7 +313,7 @@ Solver::Outcome Solver::newton_step() {
           !same_pattern(other.h, sys.h)) {
         // Factor on the union of both patterns, so that sys still fits if this step is refused.
         const Eigen::SparseMatrix<double> both = other.h + 0.0 * sys.h;
-        if (matrix_.update_pattern(both, group_)) {
+        if (matrix_.update_pattern(both, group_, reserved_)) {
           ++statistics.analyses;
           if (!factor_.analyze(matrix_.get()))
             return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
@@ -582,6 +598,7 @@ MinimizeSummary Solver::run() {
                   false);
   mu_ = opt_.initial_shift;
   radius_ = opt_.max_step;
+  if (opt_.pattern_margin > 0.0) reserve_near_contacts();
   trial_ = state_;
 
   while (true) {

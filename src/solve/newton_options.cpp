@@ -28,6 +28,7 @@ bool NewtonOptions::is_valid(std::string* message) const {
     return fail("roundoff_energy", roundoff_energy, "in [0, 1e-3)");
   if (!positive(max_step)) return fail("max_step", max_step, "> 0");
   if (max_backtracks < 0) return fail("max_backtracks", max_backtracks, ">= 0");
+  if (!(pattern_margin >= 0.0 && pattern_margin <= 1e3)) return fail("pattern_margin", pattern_margin, "in [0, 1e3]");
   if (ratio_backtracks < 0) return fail("ratio_backtracks", ratio_backtracks, ">= 0");
   if (!(certify_shift > 0.0 && certify_shift < 1.0)) return fail("certify_shift", certify_shift, "in (0, 1)");
   if (!(certify_floor > 0.0 && certify_floor <= 1.0)) return fail("certify_floor", certify_floor, "in (0, 1]");

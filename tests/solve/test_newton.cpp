@@ -205,6 +205,33 @@ TEST(Newton, RandomFrictionlessPackingWithRattlers) {
   }
 }
 
+TEST(Newton, ContactsClosingWithinThePatternMarginKeepTheSymbolicAnalysis) {
+  // A sphere 0.05 above the bottom wall and 0.1 below the top one: the load closes both contacts
+  // during the minimization (two spheres stacked would slide apart: an unstable column).
+  const Model m = make_model(LoadingModel::piston, BondMode::none);
+  State start = spheres({{1.2, 1.2, 0.55}}, {2.5, 2.5, 0.0}, false);
+  start.has_walls = true;
+  start.walls = {0.0, 1.15};
+  const DofMap dofs = DofMap::build(start, m);
+  const Enthalpy enthalpy(m, 0.1 * m.P_o);
+  std::vector<State> ends;
+  for (double margin : {0.0, 0.2}) {
+    State s = start;
+    NewtonOptions o;
+    o.pattern_margin = margin;
+    NewtonStatistics stats;
+    const MinimizeSummary r = minimize_newton(s, dofs, enthalpy, o, &stats);
+    expect_certified_minimum(r);
+    if (margin == 0.0)
+      EXPECT_GE(stats.analyses, 2) << "the pattern grows as the contacts close";
+    else
+      EXPECT_EQ(stats.analyses, 1) << "the contacts were reserved from the start";
+    ends.push_back(s);
+  }
+  EXPECT_NEAR(ends[0].position[0].z() - ends[0].walls.bottom, ends[1].position[0].z() - ends[1].walls.bottom, 1e-12);
+  EXPECT_NEAR(ends[0].walls.height(), ends[1].walls.height(), 1e-12);
+}
+
 TEST(Newton, InvalidOptionsNameTheField) {
   NewtonOptions o;
   o.max_shift = -1.0;
@@ -213,6 +240,10 @@ TEST(Newton, InvalidOptionsNameTheField) {
   EXPECT_NE(message.find("max_shift"), std::string::npos) << message;
   EXPECT_NE(message.find("-1"), std::string::npos) << message;
   EXPECT_TRUE(NewtonOptions{}.is_valid(&message)) << message;
+  NewtonOptions margin;
+  margin.pattern_margin = -0.5;
+  EXPECT_FALSE(margin.is_valid(&message));
+  EXPECT_NE(message.find("pattern_margin = -0.5"), std::string::npos) << message;
 
   const Model m = make_model(LoadingModel::piston, BondMode::none);
   State s = spheres({{1.0, 1.0, 0.5}}, {2.5, 2.5, 0.0}, false);

@@ -33,6 +33,13 @@ struct Evaluation {
   Eigen::SparseMatrix<double> hessian(int n_dofs) const;
 };
 
+/// The contacts a minimization may close: pairs (i < j) whose centres lie within 2a + margin, and
+/// spheres within a + margin of the bottom or the top wall.
+struct NearContacts {
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> bottom, top;
+};
+
 class Enthalpy {
  public:
   /// pressure in simulation units (P/P_o times model.P_o).
@@ -42,6 +49,9 @@ class Enthalpy {
         contacts_(2.0 * model.a, kContactSkin * 2.0 * model.a) {}
 
   Evaluation evaluate(const State& state, const DofMap& dofs, Need need) const;
+  /// NearContacts at `state`, from a cell list: a function of the state alone. Empty pairs when a
+  /// periodic length is not above 2 (2a + margin).
+  NearContacts near_contacts(const State& state, double margin) const;
   double pressure() const { return pressure_; }
   const Model& model() const { return model_; }
   /// How often the core's candidate contacts were searched anew (a diagnostic).

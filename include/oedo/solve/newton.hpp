@@ -64,6 +64,14 @@ struct NewtonOptions {
   /// that fails the ratio test is halved at most ratio_backtracks times before it is rejected.
   int max_backtracks = 60;
   int ratio_backtracks = 8;
+  /// The Hessian's pattern holds, from the start, the blocks of every pair within pattern_margin
+  /// (simulation lengths) of touching and of every sphere that near a wall (Enthalpy::near_contacts
+  /// at the starting state), so that contacts closing during the minimization keep CHOLMOD's
+  /// symbolic analysis. 0: only the blocks the Hessian fills (and those it filled before). 0.2 (a
+  /// fifth of a diameter) cut the analyses of the main job's dense starts from 48-67 to 3-14 per
+  /// minimization and their CPU by 16-18 %, with fill enough to slow them again from 0.5 on
+  /// (bench/README.md).
+  double pattern_margin = 0.2;
 
   /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
   /// count as zero modes, below -certify_shift as negative modes, with D_ii = max(|H_ii|,
