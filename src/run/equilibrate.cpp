@@ -18,6 +18,13 @@
 namespace oedo {
 namespace {
 
+/// LbfgsOptions::max_barrier_stiffening of the approach. The barrier's curvature near the limit is
+/// k_c s0^2 / s^2 (s the distance to it, s0 = 0.025 by default): the main job's closest contact at
+/// P/P_o = 10^4 sits at s = 1.0e-6, 3e7 times the stiffest spring bundle; 1e10 is s ~ 5e-8; a line
+/// search's overshoot came to s = 7.6e-10 (5.5e13 times).
+constexpr double kApproachBarrierStiffening = 1e10;
+
+
 double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 /// Counts the accepted iterations of one pressure step and reports them, if anyone listens.
@@ -66,6 +73,9 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     // bounds what the approach may cost before Newton takes over from the lowest state it found.
     lo.max_evaluations = static_cast<int>(
         std::clamp(std::ceil(solver.lbfgs_approach_budget * dofs.size), 1.0, double(solver.max_evaluations)));
+    // And it crawls from a state its line search left a hair from the hard limit, which Newton
+    // leaves in a few dozen iterations: hand over there.
+    lo.max_barrier_stiffening = kApproachBarrierStiffening;
     approach = minimize_lbfgs(state, dofs, enthalpy, lo);
     if (approach.termination == Termination::failure) return approach;
     approached = true;

@@ -35,10 +35,15 @@ bool LbfgsOptions::is_valid(std::string* message) const {
   if (max_restarts < 0)
     return fail((out << "lbfgs.max_restarts = " << max_restarts << " must be >= 0", out.str()));
   if (stall_runs < 1) return fail((out << "lbfgs.stall_runs = " << stall_runs << " must be >= 1", out.str()));
+  if (!(max_barrier_stiffening >= 1.0))
+    return fail((out << "lbfgs.max_barrier_stiffening = " << max_barrier_stiffening << " must be >= 1", out.str()));
   return true;
 }
 
 namespace {
+
+// A run rescales once the barrier curvature that set its scale has fallen this many times.
+constexpr double kRescaleRatio = 100.0;
 
 // Above PLIS's internal ceiling maxf = 1e20, where its line search switches to bisection: an
 // infeasible trial makes it halve the step instead of extrapolating from a meaningless value.
@@ -119,6 +124,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   p.energy_terms = std::abs(ev.energy.bonds) + std::abs(ev.energy.core) + std::abs(ev.energy.walls) +
                    std::abs(ev.energy.load);
   p.local_gradient = ev.gradient;
+  p.max_overlap = ev.max_overlap;
   p.residual = measure_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
 
   // Back to u: x = D(eps) (x0 + y) gives dH/dy = D dH/dx; exp(theta + d) = exp(J_l d) exp(theta)
@@ -149,6 +155,10 @@ struct Run {
   int lowered = 0;
   int infeasible = 0;
   int gradient_differences = 0;
+  /// The run's scale was set by a contact deep in the barrier: once the lowest point's stiffest
+  /// interaction has fallen below rescale_below, stop, so that the next run rescales from there.
+  double rescale_below = 0.0, short_of_barrier = 0.0;
+  bool rescale = false;
 
   bool have_base = false;
   Eigen::VectorXd base_u, base_gradient;
@@ -168,7 +178,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     return kInfeasibleValue;
   };
   // After our stop request PLIS still finishes its line search: answer without evaluating.
-  if (run.converged || run.nonfinite || !run.error.empty()) return refuse();
+  if (run.converged || run.nonfinite || run.rescale || !run.error.empty()) return refuse();
   const Eigen::Map<const Eigen::VectorXd> u(x, n);
   LbfgsObjective::Point p;
   try {
@@ -209,6 +219,10 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     run.base_terms = p.energy_terms;
     run.base_residual = p.residual;
     ++run.lowered;
+    if (std::max(run.short_of_barrier, core_law(p.max_overlap, run.objective->model()).d2) < run.rescale_below) {
+      run.rescale = true;
+      nlopt_force_stop(run.opt);
+    }
     // A run's first evaluation is its start, not an iteration (see summary.iterations).
     if (run.options->on_lower && run.lowered > 1) run.options->on_lower(p.residual.relative);
   }
@@ -251,6 +265,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   // refused trial at most ten times, so its first trial must not be far too long.
   double stiffening = 1.0;
   std::string last_code = "none";
+  std::string barrier_stop;
   bool converged = false;
 
   while (true) {
@@ -266,7 +281,16 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     if (!start.feasible)
       return finish(Termination::failure, "the start state is infeasible: overlap " + sci(start.max_overlap) +
                                               " at or past the hard limit " + sci(enthalpy.model().delta_max));
-    const double stiffness = stiffening * lbfgs_stiffness(reference, dofs, enthalpy.model(), start.max_overlap);
+    const double stiffest = lbfgs_stiffness(reference, dofs, enthalpy.model(), start.max_overlap);
+    const double short_of_barrier = lbfgs_stiffness(reference, dofs, enthalpy.model(), 0.0);
+    if (stiffest > options.max_barrier_stiffening * short_of_barrier) {
+      barrier_stop = fmt::format("a contact {} from the hard limit makes the core {} times stiffer than anything "
+                                 "short of the barrier (lbfgs.max_barrier_stiffening = {})",
+                                 sci(enthalpy.model().delta_max - start.max_overlap), sci(stiffest / short_of_barrier),
+                                 sci(options.max_barrier_stiffening));
+      break;
+    }
+    const double stiffness = stiffening * stiffest;
     LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness);
 
     std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(dofs.size)));
@@ -275,6 +299,12 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     run.objective = &objective;
     run.options = &options;
     run.opt = opt.get();
+    // One scale for every dof, set by a contact deep in the barrier, shrinks all of them by the
+    // contact's curvature: rescale once the contact has backed off (by 100 in curvature, a factor
+    // 10 in its distance to the limit). Without, a pair started 1e-9 from the limit kept its 1e15
+    // k_c scale and 200000 evaluations left the relative residual at 5.
+    run.short_of_barrier = short_of_barrier;
+    if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
     nlopt_set_min_objective(opt.get(), callback, &run);
     nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
     nlopt_set_maxeval(opt.get(), budget - 1);
@@ -310,6 +340,14 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       converged = true;
       break;
     }
+    if (run.rescale) {
+      reference = objective.state_at(run.base_u);
+      ++stats.rescales;
+      idle_runs = 0;
+      stiffening = 1.0;
+      if (summary.evaluations >= options.max_evaluations || runs > options.max_restarts) break;
+      continue;
+    }
     const bool progressed = run.lowered > 1;
     reference = objective.state_at(run.base_u);
     if (code == NLOPT_INVALID_ARGS || code == NLOPT_OUT_OF_MEMORY) {
@@ -337,6 +375,8 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   if (converged)  // cannot happen unless evaluate() is not a function of the state alone
     return finish(Termination::failure, residual + " > " + tol + " at the returned state, although the same "
                                             "state passed the residual test inside the run");
+  if (!barrier_stop.empty())
+    return finish(Termination::stalled, residual + " > " + tol + ": " + barrier_stop + where);
   if (summary.evaluations >= options.max_evaluations)
     return finish(Termination::max_iterations, residual + " > " + tol + ": evaluation budget " +
                                                    std::to_string(options.max_evaluations) +

@@ -3,6 +3,7 @@
 // (budget, stall), and never hand back a state past the core's hard limit.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <numeric>
 
 #include "oedo/solve/lbfgs.hpp"
@@ -169,6 +170,37 @@ TEST(LbfgsHardLimit, InfeasibleStartFailsAndLeavesTheState) {
   EXPECT_EQ(r.termination, Termination::failure);
   EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;
   EXPECT_EQ(s.position, before.position);
+}
+
+TEST(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks) {
+  const Model m = model_for(LoadingModel::piston);
+  State s = testing::random_cluster(1, m);
+  // Sphere 1 pressed into its parent to 1e-9 of the hard limit: the barrier's curvature there is
+  // k_c s0^2 / s^2 ~ 1e15 k_c.
+  const Eigen::Vector3d d = s.box.minimum_image(s.position[1] - s.position[0]);
+  s.position[1] = s.position[0] + d.normalized() * (2 * m.a - m.delta_max + 1e-9);
+  expect_feasible(s, m);
+  const State before = s;
+  LbfgsOptions o;
+  o.max_barrier_stiffening = 1e10;
+  const DofMap dofs = DofMap::build(s, m);
+  const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, m.P_o), o);
+  EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+  EXPECT_NE(r.message.find("max_barrier_stiffening"), std::string::npos) << r.message;
+  EXPECT_EQ(s.position, before.position) << "no run was started";
+  // Without the stop (the default) the same start is minimized, rescaling as the pair backs off
+  // (with one scale throughout, 200000 evaluations left the relative residual at 5).
+  State t = before;
+  LbfgsStatistics stats;
+  const MinimizeSummary all = minimize_lbfgs(t, dofs, Enthalpy(m, m.P_o), LbfgsOptions{}, &stats);
+  EXPECT_EQ(all.termination, Termination::converged) << all.message;
+  EXPECT_GT(stats.rescales, 0);
+  EXPECT_LT(all.evaluations, 20000) << all.message;
+  std::printf("[ lbfgs ] pair 1e-9 from the limit: %d evaluations, %d rescales\n", all.evaluations, stats.rescales);
+  o.max_barrier_stiffening = 0.5;
+  std::string why;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("max_barrier_stiffening = 0.5"), std::string::npos) << why;
 }
 
 TEST(LbfgsOptionsValidation, NamesTheField) {

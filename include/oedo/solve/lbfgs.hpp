@@ -5,6 +5,7 @@
 // handed back is always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,13 @@ struct LbfgsOptions {
   /// accurate to O(step^3): without it NLopt's line search cannot see decreases below ~1e-16 |H|
   /// and stalls well above a 1e-10 relative residual. Larger differences use the energy itself.
   bool gradient_differences = true;
+  /// Stop (Termination::stalled) instead of starting an NLopt run from a state whose stiffest
+  /// interaction, lbfgs_stiffness, exceeds this many times the stiffest one short of the hard-limit
+  /// barrier. A line search can end a hair from the limit (7.6e-10 from it on a 32-sphere sediment,
+  /// where the barrier's curvature is 1.1e15 k_c), and the one scale every dof then gets makes the
+  /// next run crawl (96309 evaluations there to a relative residual of 1e-2). For a caller that has a better solver to hand over
+  /// to (Newton's approach); the default never stops.
+  double max_barrier_stiffening = std::numeric_limits<double>::infinity();
   /// Called with the relative residual of every state that lowers the enthalpy below a run's start
   /// (progress displays): once per counted iteration.
   std::function<void(double residual)> on_lower;
@@ -50,6 +58,7 @@ struct LbfgsStatistics {
   std::vector<std::string> nlopt_codes;  ///< NLopt's return code of each run, in order
   int infeasible_trials = 0;  ///< line-search trials refused (past the hard limit, box out of domain)
   int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
+  int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
 };
 
 /// Minimizes `enthalpy` over the dofs of `dofs` (built for `state`), starting from `state`, which
@@ -83,6 +92,7 @@ class LbfgsObjective {
     Eigen::VectorXd gradient;        ///< df/du (empty if infeasible)
     Eigen::VectorXd local_gradient;  ///< dH over the tangent dofs at the point (empty if infeasible)
     Residual residual;
+    double max_overlap = 0.0;        ///< largest pair or wall overlap at the point
   };
 
   /// H and its derivatives at ref + S u. Outside the domain (past the hard limit, a periodic box
@@ -93,6 +103,7 @@ class LbfgsObjective {
   double value(double energy, double h0) const { return scale_energy_ * (energy - h0); }
   State state_at(const Eigen::VectorXd& u) const;
   int size() const { return dofs_.size; }
+  const Model& model() const { return enthalpy_.model(); }
   const Eigen::VectorXd& variable_scale() const { return scale_; }
   double energy_scale() const { return scale_energy_; }
 
