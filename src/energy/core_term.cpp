@@ -62,11 +62,12 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     return pair.result;
   }
   const double contact2 = 4.0 * model.a * model.a;
+  const MinimumImage image(state.box);
   auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, CoreResult& part) {
     CorePair pair{dofs, model, into, strain, {}};
     for (std::size_t k = begin; k < end; ++k) {
       const auto [i, j] = (*candidates)[k];
-      const Eigen::Vector3d c = state.box.minimum_image(state.position[j] - state.position[i]);
+      const Eigen::Vector3d c = image(state.position[j] - state.position[i]);
       if (c.squaredNorm() < contact2) pair(i, j, c);
     }
     part = pair.result;

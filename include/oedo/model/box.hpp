@@ -37,4 +37,36 @@ struct PeriodicBox {
   double area() const { return length.x() * length.y(); }
 };
 
+/// PeriodicBox::minimum_image for the many separations of a loop over pairs: the reciprocal lengths
+/// once, and a rounding the compiler inlines (std::nearbyint is a libm call on baseline x86-64;
+/// with the three divisions, 5 % of an L-BFGS run on frictionless spheres). The image chosen
+/// differs from minimum_image's only where d / L lies within an ulp of a half-integer: at half a
+/// period, far out of any contact's reach, or beyond 10^15 periods, where d / L has no fraction left.
+class MinimumImage {
+ public:
+  explicit MinimumImage(const PeriodicBox& box) {
+    for (int c = 0; c < 3; ++c) {
+      periodic_[c] = box.periodic(c);
+      length_[c] = box.length[c];
+      inverse_[c] = periodic_[c] ? 1.0 / box.length[c] : 0.0;
+    }
+  }
+  Eigen::Vector3d operator()(Eigen::Vector3d d) const {
+    for (int c = 0; c < 3; ++c)
+      if (periodic_[c]) d[c] -= length_[c] * nearest_integer(d[c] * inverse_[c]);
+    return d;
+  }
+
+ private:
+  /// std::nearbyint in the default rounding mode (ties to even, the sign of zero kept).
+  static double nearest_integer(double x) {
+    constexpr double kTwo52 = 4503599627370496.0;  // from here on every double is an integer
+    if (!(std::abs(x) < kTwo52)) return x;
+    const double shift = 1.5 * kTwo52;
+    return std::copysign((x + shift) - shift, x);
+  }
+  std::array<bool, 3> periodic_{};
+  std::array<double, 3> length_{}, inverse_{};
+};
+
 }  // namespace oedo
