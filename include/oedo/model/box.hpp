@@ -39,7 +39,7 @@ struct PeriodicBox {
 
 /// PeriodicBox::minimum_image for the many separations of a loop over pairs: the reciprocal lengths
 /// once, and a rounding the compiler inlines (std::nearbyint is a libm call on baseline x86-64;
-/// with the three divisions, 5 % of an L-BFGS run on frictionless spheres). The image chosen
+/// with the three divisions, 4 % of an L-BFGS run on frictionless spheres). The image chosen
 /// differs from minimum_image's only where d / L lies within an ulp of a half-integer: at half a
 /// period, far out of any contact's reach, or beyond 10^15 periods, where d / L has no fraction left.
 class MinimumImage {

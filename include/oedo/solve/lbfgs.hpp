@@ -42,8 +42,9 @@ struct LbfgsOptions {
   /// interaction, lbfgs_stiffness, exceeds this many times the stiffest one short of the hard-limit
   /// barrier. A line search can end a hair from the limit (7.6e-10 from it on a 32-sphere sediment,
   /// where the barrier's curvature is 1.1e15 k_c), and the one scale every dof then gets makes the
-  /// next run crawl (96309 evaluations there to a relative residual of 1e-2). For a caller that has a better solver to hand over
-  /// to (Newton's approach); the default never stops.
+  /// next run crawl (96309 evaluations there to a relative residual of 1e-2; runs rescale as such a
+  /// contact backs off, but slowly). For a caller with a better solver to hand over to (Newton's
+  /// approach); the default never stops.
   double max_barrier_stiffening = std::numeric_limits<double>::infinity();
   /// Called with the relative residual of every state that lowers the enthalpy below a run's start
   /// (progress displays): once per counted iteration.

@@ -65,12 +65,12 @@ struct NewtonOptions {
   int max_backtracks = 60;
   int ratio_backtracks = 8;
   /// The Hessian's pattern holds, from the start, the blocks of every pair within pattern_margin
-  /// (simulation lengths) of touching and of every sphere that near a wall (Enthalpy::near_contacts
-  /// at the starting state), so that contacts closing during the minimization keep CHOLMOD's
-  /// symbolic analysis. 0: only the blocks the Hessian fills (and those it filled before). 0.2 (a
-  /// fifth of a diameter) cut the analyses of the main job's dense starts from 48-67 to 3-14 per
-  /// minimization and their CPU by 16-18 %, with fill enough to slow them again from 0.5 on
-  /// (bench/README.md).
+  /// (simulation lengths) of touching and of every sphere within it of a wall
+  /// (Enthalpy::near_contacts at the starting state), so that contacts closing during the
+  /// minimization keep CHOLMOD's symbolic analysis. 0: only the blocks the Hessian fills (and those
+  /// it filled before). 0.2 (a fifth of a diameter) cut the analyses of the main job's 59 later
+  /// starts from 1086 to 222 and their CPU by 4 % (dense starts 10-17 %, loose ones 0-3 % dearer
+  /// for the fill; bench/README.md).
   double pattern_margin = 0.2;
 
   /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
