@@ -45,6 +45,11 @@ namespace {
 // A run rescales once the barrier curvature that set its scale has fallen this many times.
 constexpr double kRescaleRatio = 100.0;
 
+/// lbfgs_stiffness at an overlap, from its value short of the barrier (overlap 0).
+double stiffness_at(double short_of_barrier, double max_overlap, const Model& model) {
+  return std::max(short_of_barrier, core_law(max_overlap, model).d2);
+}
+
 // Above PLIS's internal ceiling maxf = 1e20, where its line search switches to bisection: an
 // infeasible trial makes it halve the step instead of extrapolating from a meaningless value.
 constexpr double kInfeasibleValue = 1e30;
@@ -219,7 +224,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     run.base_terms = p.energy_terms;
     run.base_residual = p.residual;
     ++run.lowered;
-    if (std::max(run.short_of_barrier, core_law(p.max_overlap, run.objective->model()).d2) < run.rescale_below) {
+    if (stiffness_at(run.short_of_barrier, p.max_overlap, run.objective->model()) < run.rescale_below) {
       run.rescale = true;
       nlopt_force_stop(run.opt);
     }
@@ -281,8 +286,8 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     if (!start.feasible)
       return finish(Termination::failure, "the start state is infeasible: overlap " + sci(start.max_overlap) +
                                               " at or past the hard limit " + sci(enthalpy.model().delta_max));
-    const double stiffest = lbfgs_stiffness(reference, dofs, enthalpy.model(), start.max_overlap);
     const double short_of_barrier = lbfgs_stiffness(reference, dofs, enthalpy.model(), 0.0);
+    const double stiffest = stiffness_at(short_of_barrier, start.max_overlap, enthalpy.model());
     if (stiffest > options.max_barrier_stiffening * short_of_barrier) {
       barrier_stop = fmt::format("a contact {} from the hard limit makes the core {} times stiffer than anything "
                                  "short of the barrier (lbfgs.max_barrier_stiffening = {})",
@@ -340,14 +345,8 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       converged = true;
       break;
     }
-    if (run.rescale) {
-      reference = objective.state_at(run.base_u);
-      ++stats.rescales;
-      idle_runs = 0;
-      stiffening = 1.0;
-      if (summary.evaluations >= options.max_evaluations || runs > options.max_restarts) break;
-      continue;
-    }
+    // A rescale stop follows a lowering, so the run counts as progressed below.
+    if (run.rescale) ++stats.rescales;
     const bool progressed = run.lowered > 1;
     reference = objective.state_at(run.base_u);
     if (code == NLOPT_INVALID_ARGS || code == NLOPT_OUT_OF_MEMORY) {
