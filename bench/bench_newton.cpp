@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-step", max_step, "NewtonOptions::max_step, the trust radius's cap")->capture_default_str();
   double pattern_margin = defaults.pattern_margin;
   app.add_option("--pattern-margin", pattern_margin, "NewtonOptions::pattern_margin")->capture_default_str();
+  bool barrier_duals = defaults.barrier_duals;
+  app.add_option("--barrier-duals", barrier_duals, "NewtonOptions::barrier_duals")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
       options.count_zero_modes = zero_modes;
       options.max_step = max_step;
       options.pattern_margin = pattern_margin;
+      options.barrier_duals = barrier_duals;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);

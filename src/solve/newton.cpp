@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "barrier_duals.hpp"
 #include "cholmod_wrap.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
@@ -180,7 +181,7 @@ class Solver {
   /// <= 1 when the state is as converged as double precision allows. Sets res_.floor and res_.floor_ratio.
   double roundoff_floor_ratio();
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
-  Outcome take(Trial&& trial, double length);
+  Outcome take(Trial&& trial, double length, const Eigen::VectorXd& step);
   /// fit_radius = false: the first positive definite shift from a quarter of the last one, its step
   /// cut to the radius (one factorization while the shift still works); true: the shift whose step
   /// fits the radius, which turns the step towards steepest descent as the radius shrinks.
@@ -189,7 +190,13 @@ class Solver {
   double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
-  void accept(Evaluation&& ev);
+  /// step: the Newton step of which the accepted trial took a fraction (nullptr: a saddle escape).
+  void accept(Evaluation&& ev, const Eigen::VectorXd* step);
+  /// The Hessian a step is computed from: ev's upper triangle, with the barrier duals' curvature
+  /// when they are on (contacts: ev's state's barrier contacts).
+  /// (The correction's triplets are appended to ev's and removed again: a copy cost 10 % of an
+  /// iteration on the main job's sediment.)
+  Eigen::SparseMatrix<double> step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const;
   void reserve_near_contacts();
   MinimizeSummary finish(Termination t, std::string message, bool certify);
 
@@ -204,6 +211,8 @@ class Solver {
   detail::UpperBlockMatrix matrix_;
   detail::CholmodFactor factor_;
   std::vector<std::pair<int, int>> reserved_;  ///< pattern blocks of the near contacts (pattern_margin)
+  detail::BarrierDuals duals_{NewtonOptions::kBarrierDualSpread};
+  std::vector<BarrierContact> barrier_;  ///< state_'s barrier contacts (with barrier_duals)
 
   State trial_;  ///< the trial configuration (same pins and bonds as state_)
   Evaluation ev_;
@@ -250,19 +259,34 @@ void Solver::reserve_near_contacts() {
   for (int i : near.top) block(dofs_.translation[i], dofs_.wall_top);
 }
 
-void Solver::accept(Evaluation&& ev) {
+void Solver::accept(Evaluation&& ev, const Eigen::VectorXd* step) {
   std::swap(state_.position, trial_.position);
   std::swap(state_.orientation, trial_.orientation);
   std::swap(state_.walls, trial_.walls);
   std::swap(state_.box, trial_.box);
   ev_ = std::move(ev);
   ++iterations_;
+  if (opt_.barrier_duals) {
+    barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
+    if (step)
+      duals_.advance(*step, barrier_);
+    else
+      duals_.reset(barrier_);
+  }
   if (opt_.on_accept) opt_.on_accept(state_, ev_);
+}
+
+Eigen::SparseMatrix<double> Solver::step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const {
+  const std::size_t own = ev.triplets.size();
+  if (opt_.barrier_duals) duals_.add_correction(contacts, ev.triplets);
+  Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev.triplets, n_);
+  ev.triplets.resize(own);
+  return h;
 }
 
 Solver::Outcome Solver::newton_step() {
   System sys;
-  sys.h = detail::upper_from_triplets(ev_.triplets, n_);
+  sys.h = step_hessian(ev_, barrier_);
   sys.pinned = pin_translations(sys.h, dofs_);
   sys.len = dof_lengths(state_, dofs_, model_.a);
   sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
@@ -308,7 +332,9 @@ Solver::Outcome Solver::newton_step() {
       if (trial.ev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, trial.ev, error))
         return {true, Termination::failure, "at a trial step: " + error};
       System other;
-      other.h = detail::upper_from_triplets(trial.ev.triplets, n_);
+      // The duals' correction stays the one of the state the step starts from, whose contacts
+      // their estimates belong to.
+      other.h = step_hessian(trial.ev, barrier_);
       if (trial.ev.contacts != ev_.contacts || trial.ev.wall_contacts != ev_.wall_contacts ||
           !same_pattern(other.h, sys.h)) {
         // Factor on the union of both patterns, so that sys still fits if this step is refused.
@@ -331,12 +357,12 @@ Solver::Outcome Solver::newton_step() {
         if (const Outcome o = try_direction(other, q, retry); o.done) return o;
         if (retry.ok) {
           ++statistics.other_side_steps;
-          return take(std::move(retry), q_length);
+          return take(std::move(retry), q_length, q);
         }
         mu_ = mu;
       }
     }
-    if (trial.ok) return take(std::move(trial), length);
+    if (trial.ok) return take(std::move(trial), length, p);
     radius_ = 0.25 * std::min(radius_, trial.t * length);
     fit_radius = true;
   }
@@ -378,11 +404,11 @@ Solver::Outcome Solver::try_direction(const System& sys, const Eigen::VectorXd& 
   return {};
 }
 
-Solver::Outcome Solver::take(Trial&& trial, double length) {
+Solver::Outcome Solver::take(Trial&& trial, double length, const Eigen::VectorXd& step) {
   std::string error;
   if (trial.ev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, trial.ev, error))
     return {true, Termination::failure, "at an accepted step: " + error};
-  accept(std::move(trial.ev));
+  accept(std::move(trial.ev), &step);
   // After a step shortened by halving the radius stays: the step met a contact or the hard
   // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
   // sediments). "Used the radius" means at least half of it.
@@ -504,7 +530,7 @@ bool Solver::escape_saddle(const Eigen::VectorXd& direction) {
     const double noise = opt_.roundoff_energy * (energy_magnitude(ev_.energy) + energy_magnitude(tev.energy));
     if (tev.energy.total() < energy - noise) {
       if (!evaluate(trial_, Need::hessian, tev, error)) return false;
-      accept(std::move(tev));
+      accept(std::move(tev), nullptr);
       ++statistics.saddle_escapes;
       radius_ = opt_.max_step;
       return true;
@@ -600,6 +626,10 @@ MinimizeSummary Solver::run() {
   radius_ = opt_.max_step;
   if (opt_.pattern_margin > 0.0) reserve_near_contacts();
   trial_ = state_;
+  if (opt_.barrier_duals) {
+    barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
+    duals_.reset(barrier_);
+  }
 
   while (true) {
     res_ = residual(state_, ev_);

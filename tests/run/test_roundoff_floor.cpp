@@ -56,17 +56,24 @@ TEST(RoundoffFloor, WithoutTheFloorTheSameSolveStalls) {
   EXPECT_FALSE(r.certified);
 }
 
-// The fresh column at P/P_o = 1e-10 stalls with |F|max = 2e-10 k 2a, 48 times its floor (relative
-// 3.8 against 0.079 with the default factor 32): a soft tilt mode that the load barely drives.
-// Not converged.
+// The fresh column at P/P_o = 1e-10 stalls with a relative residual of 1: a soft tilt mode that the
+// load barely drives, with contacts the permanent bonds hold in the barrier. Not converged: some
+// dof's residual is 1e10 times its floor. (The largest floor over all dofs depends on where the
+// stall lands: 0.079 of pi a^2 P without the barrier duals, after 542 iterations, and 1.03 with
+// them, after 71; so the per-dof ratio, the criterion Newton applies, is what is checked.)
 TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
-  Problem pr = problem({"initial.kind=column", "initial.column_layers=6", "bonds.mode=permanent", "box.Lx=3.5",
-                        "box.Ly=3.5"},
-                       1e-10);
-  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(NewtonOptions{}.floor_factor));
-  EXPECT_EQ(r.termination, Termination::stalled) << r.message;
-  EXPECT_GT(r.residual.relative, 10.0 * r.residual.floor) << r.message;
-  EXPECT_GT(r.residual.floor_ratio, 10.0) << r.message;
+  for (bool duals : {false, true}) {
+    Problem pr = problem({"initial.kind=column", "initial.column_layers=6", "bonds.mode=permanent", "box.Lx=3.5",
+                          "box.Ly=3.5"},
+                         1e-10);
+    NewtonOptions o = options(NewtonOptions{}.floor_factor);
+    o.barrier_duals = duals;
+    const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
+    SCOPED_TRACE(duals ? "with barrier duals" : "without barrier duals");
+    EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+    EXPECT_GT(r.residual.floor_ratio, 10.0) << r.message;
+    EXPECT_FALSE(r.certified) << r.message;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // configuration at fixed bond topology and slab membership, with its gradient and sparse Hessian
 // over the dofs of a DofMap (derivatives at zero perturbation: see apply_step).
 #include <Eigen/SparseCore>
+#include <array>
+#include <vector>
 
 #include "oedo/energy/assembly.hpp"
 #include "oedo/energy/bond_groups.hpp"
@@ -40,6 +42,19 @@ struct NearContacts {
   std::vector<int> bottom, top;
 };
 
+/// A pair or wall contact inside the hard-limit barrier (overlap past Model::barrier_onset): its
+/// barrier force and curvature (barrier_law: derivatives by the overlap) and the overlap's gradient
+/// over the dofs, for solvers that treat the barrier's curvature apart (newton.hpp).
+struct BarrierContact {
+  /// i * (N + 2) + j for a pair i < j; j = N for the bottom wall, N + 1 for the top one.
+  long long key = 0;
+  double overlap = 0.0, gap = 0.0;  ///< gap = delta_max - overlap > 0
+  double force = 0.0, curvature = 0.0;
+  int terms = 0;                ///< used entries of dof / weight
+  std::array<int, 7> dof{};     ///< d overlap / d x[dof[k]] = weight[k]
+  std::array<double, 7> weight{};
+};
+
 class Enthalpy {
  public:
   /// pressure in simulation units (P/P_o times model.P_o).
@@ -52,6 +67,9 @@ class Enthalpy {
   /// NearContacts at `state`, from a cell list: a function of the state alone. Empty pairs when a
   /// periodic length is not above 2 (2a + margin).
   NearContacts near_contacts(const State& state, double margin) const;
+  /// Every contact of `state` inside the hard-limit barrier (none without the limit), pairs in the
+  /// order of the candidate list, then the walls by sphere: a function of the state alone.
+  std::vector<BarrierContact> barrier_contacts(const State& state, const DofMap& dofs) const;
   double pressure() const { return pressure_; }
   const Model& model() const { return model_; }
   /// How often the core's candidate contacts were searched anew (a diagnostic).

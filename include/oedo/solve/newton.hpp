@@ -72,6 +72,15 @@ struct NewtonOptions {
   /// starts from 1086 to 222 and their CPU by 4 % (dense starts 10-17 %, loose ones 0-3 % dearer
   /// for the fill; bench/README.md).
   double pattern_margin = 0.2;
+  /// Primal-dual curvature for contacts in the hard-limit barrier (src/solve/barrier_duals.hpp):
+  /// each carries an estimate of the force it will bear, learnt from the Newton steps, and its
+  /// curvature in the step's system grows by (estimate - barrier force)+ / gap, so that a step
+  /// lands short of the limit instead of being halved back to it. The minimum is the enthalpy's
+  /// either way. On the main job's 59 later starts: iterations 3726 -> 2514, most of it one plastic
+  /// rearrangement at P/P_o = 1585 (1344 -> 222 iterations; bench/README.md).
+  bool barrier_duals = true;
+  /// The estimate stays within this factor of the contact's present barrier force.
+  static constexpr double kBarrierDualSpread = 1e10;
 
   /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
   /// count as zero modes, below -certify_shift as negative modes, with D_ii = max(|H_ii|,
