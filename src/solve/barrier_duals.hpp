@@ -34,8 +34,6 @@ class BarrierDuals {
   /// (of which some fraction was taken), to the state whose contacts are `now`.
   void advance(const Eigen::VectorXd& full, const std::vector<BarrierContact>& now);
 
-  int size() const { return static_cast<int>(base_.size()); }
-
  private:
   struct Dual {
     double lambda = 0.0, curvature = 0.0, force = 0.0, excess = 0.0;

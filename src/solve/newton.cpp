@@ -192,10 +192,10 @@ class Solver {
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
   /// step: the Newton step of which the accepted trial took a fraction (nullptr: a saddle escape).
   void accept(Evaluation&& ev, const Eigen::VectorXd* step);
-  /// The Hessian a step is computed from: ev's upper triangle, with the barrier duals' curvature
-  /// when they are on (contacts: ev's state's barrier contacts).
-  /// (The correction's triplets are appended to ev's and removed again: a copy cost 10 % of an
-  /// iteration on the main job's sediment.)
+  /// The Hessian a step is computed from: ev's upper triangle plus, when they are on, the barrier
+  /// duals' curvature at `contacts` (those of the state the step starts from). The correction's
+  /// triplets are appended to ev's and removed again: a copy cost 10 % of an iteration on the main
+  /// job's sediment.
   Eigen::SparseMatrix<double> step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const;
   void reserve_near_contacts();
   MinimizeSummary finish(Termination t, std::string message, bool certify);
