@@ -59,7 +59,10 @@ if(OEDO_BUILD_TESTS)
     target_compile_definitions(test_${room} PRIVATE
       OEDO_BINARY="$<TARGET_FILE:oedo>" OEDO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(test_${room} oedo)
-    gtest_discover_tests(test_${room} DISCOVERY_TIMEOUT 60)
+    # ctest runs tests side by side, one per core: BLAS threads (CHOLMOD's supernodal
+    # factorization) would then spin against each other (a Newton test took 33.8 s instead of 0.6 s
+    # beside two other jobs).
+    gtest_discover_tests(test_${room} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
   endforeach()
 endif()
 
