@@ -83,6 +83,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   NewtonOptions o;
   o.tolerance = solver.tolerance;
   o.max_iterations = solver.max_iterations;
+  o.barrier_duals = solver.barrier_duals;
   o.count_zero_modes = false;  // equilibrate counts them once, after the pass that changed nothing
   if (progress.listening()) {
     o.on_accept = [&](const State& now, const Evaluation& ev) {

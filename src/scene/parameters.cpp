@@ -350,6 +350,10 @@ std::vector<Parameter> make_registry() {
       "solver.lbfgs_approach_budget", [](auto& s) -> auto& { return s.solver.lbfgs_approach_budget; }, "1",
       "newton: L-BFGS evaluations per degree of freedom the approach may spend before Newton takes over",
       closed(0.01, 1e6)));
+  r.push_back(flag(
+      "solver.barrier_duals", [](auto& s) -> auto& { return s.solver.barrier_duals; },
+      "newton: each contact in the hard-limit barrier learns the force it will bear, so that steps land short "
+      "of the limit (the minimum is the same; false = the paths of builds before session 8)"));
   r.push_back(number(
       "solver.explicit_alpha_max", [](auto& s) -> auto& { return s.solver.explicit_alpha_max; }, "1/k",
       "explicit: stability cap on the step coefficient alpha; 0 = from the stiffest spring", closed(0, 1e6)));

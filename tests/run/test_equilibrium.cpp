@@ -421,3 +421,31 @@ INSTANTIATE_TEST_SUITE_P(
 
 }  // namespace
 }  // namespace oedo
+
+namespace oedo {
+namespace {
+
+// solver.barrier_duals reaches Newton: from one settled state, a tenfold load (contacts pressed deep
+// into the hard-limit barrier) takes another number of Newton iterations with the duals off, and
+// both ends are equilibria of the same enthalpy.
+TEST(BarrierDualsSetting, ReachesNewtonAndKeepsTheEquilibrium) {
+  Scene scene = small_sediment({"solver.kind=newton", "solver.max_passes=1"});
+  const Model model = Model::from_scene(scene);
+  State start = build_initial_state(scene, model);
+  ASSERT_EQ(equilibrate(start, model, 10.0, scene.solver).last.termination, Termination::converged);
+  StepReport report[2];
+  for (bool duals : {false, true}) {
+    Scene s = small_sediment({"solver.kind=newton", "solver.max_passes=1",
+                              fmt::format("solver.barrier_duals={}", duals ? "true" : "false")});
+    EXPECT_EQ(s.solver.barrier_duals, duals);
+    State state = start;
+    report[duals] = equilibrate(state, model, 100.0, s.solver);
+    EXPECT_EQ(report[duals].last.termination, Termination::converged) << report[duals].last.message;
+    EXPECT_GT(report[duals].observed.max_overlap, model.barrier_onset) << "contacts in the barrier";
+  }
+  EXPECT_NE(report[0].iterations, report[1].iterations);
+  EXPECT_NEAR(report[1].last.enthalpy, report[0].last.enthalpy, 1e-9 * std::abs(report[0].last.enthalpy));
+}
+
+}  // namespace
+}  // namespace oedo

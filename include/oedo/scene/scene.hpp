@@ -83,6 +83,9 @@ struct Scene {
     double lbfgs_approach = 1e-2;
     double lbfgs_approach_from = 100.0;
     double lbfgs_approach_budget = 5.0;
+    /// newton: primal-dual curvature for contacts in the hard-limit barrier (NewtonOptions::
+    /// barrier_duals); false repeats the paths of builds before it.
+    bool barrier_duals = true;
     double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring
     double explicit_move_cap = 0.05;       ///< largest translation per step [2a] (a/10)
     double explicit_stop_displacement = 0.005;  ///< [2a] (a/100)
