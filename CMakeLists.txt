@@ -54,7 +54,8 @@ if(OEDO_BUILD_TESTS)
       continue()
     endif()
     add_executable(test_${room} ${room_sources})
-    target_include_directories(test_${room} PRIVATE tests)
+    # src: for the solvers' internal pieces tested on their own (solve/barrier_duals.hpp).
+    target_include_directories(test_${room} PRIVATE tests src)
     target_link_libraries(test_${room} PRIVATE oedo_core GTest::gtest_main)
     target_compile_definitions(test_${room} PRIVATE
       OEDO_BINARY="$<TARGET_FILE:oedo>" OEDO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

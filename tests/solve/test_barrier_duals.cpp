@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "../../src/solve/barrier_duals.hpp"
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/solve/newton.hpp"
+#include "solve/barrier_duals.hpp"
 #include "support/small_sediment.hpp"
 
 namespace oedo {
