@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/solve/newton.hpp"
