@@ -9,6 +9,7 @@
 
 #include "oedo/energy/core_law.hpp"
 #include "oedo/energy/enthalpy.hpp"
+#include "oedo/energy/terms.hpp"
 #include "support/finite_difference.hpp"
 #include "support/random_cluster.hpp"
 
@@ -75,6 +76,27 @@ TEST_P(BarrierContacts, AreTheContactsPastTheOnsetWithTheBarrierLaw) {
     seen += static_cast<int>(want.size());
   }
   EXPECT_GT(seen, 3) << "the check would be vacuous";
+}
+
+// Tied to the terms themselves, not to a copy of their geometry: the barrier energy of the listed
+// contacts is what the core and wall terms lose when the hard limit is switched off.
+TEST_P(BarrierContacts, CarryTheBarrierEnergyOfTheCoreAndWallTerms) {
+  const Model m = model_for(GetParam().loading, GetParam().box);
+  Model soft = m;
+  soft.hard_limit = false;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State s = testing::random_cluster(seed, m, 8);
+    const DofMap dofs = DofMap::build(s, m);
+    auto core_and_walls = [&](const Model& model) {
+      Assembly none(dofs.size, Need::value);
+      return add_core_energy(s, dofs, model, none).energy + add_wall_energy(s, dofs, model, none).energy;
+    };
+    double listed = 0.0;
+    for (const BarrierContact& c : Enthalpy(m, 0.0).barrier_contacts(s, dofs)) listed += barrier_law(c.overlap, m).value;
+    const double barrier = core_and_walls(m) - core_and_walls(soft);
+    ASSERT_GT(barrier, 0.0) << "no contact in the barrier: the check would be vacuous";
+    EXPECT_NEAR(listed, barrier, 1e-12 * barrier) << GetParam().name << " seed " << seed;
+  }
 }
 
 TEST_P(BarrierContacts, OverlapGradientsMatchFiniteDifferences) {
