@@ -14,7 +14,7 @@ void BarrierDuals::reset(const std::vector<BarrierContact>& contacts) {
   base_contacts_ = contacts;
   base_.clear();
   for (const BarrierContact& c : base_contacts_)
-    if (c.force > 0.0 && c.curvature > 0.0) base_[c.key] = Dual{c.force, c.curvature, c.force, 0.0, &c};
+    if (c.force > 0.0 && c.curvature > 0.0) base_[c.key] = Dual{c.force, 0.0, &c};
 }
 
 double BarrierDuals::excess(const BarrierContact& c) const {
@@ -38,9 +38,9 @@ void BarrierDuals::advance(const Eigen::VectorXd& full, const std::vector<Barrie
   for (const auto& [key, d] : base_) {
     double change = 0.0;
     for (int a = 0; a < d.contact->terms; ++a) change += d.contact->weight[a] * full[d.contact->dof[a]];
-    const double sigma = d.curvature + d.excess;
+    const double sigma = d.contact->curvature + d.excess;
     // Fraction to the boundary on lambda alone: it keeps at least 1 % of its value.
-    next[key] = std::max(d.force + sigma * change, 0.01 * d.lambda);
+    next[key] = std::max(d.contact->force + sigma * change, 0.01 * d.lambda);
   }
   base_contacts_ = now;
   base_.clear();
@@ -48,7 +48,7 @@ void BarrierDuals::advance(const Eigen::VectorXd& full, const std::vector<Barrie
     if (!(c.force > 0.0) || !(c.curvature > 0.0)) continue;
     const auto it = next.find(c.key);
     const double lambda = it == next.end() ? c.force : std::clamp(it->second, c.force, c.force * spread_);
-    base_[c.key] = Dual{lambda, c.curvature, c.force, std::max(lambda - c.force, 0.0) / c.gap, &c};
+    base_[c.key] = Dual{lambda, std::max(lambda - c.force, 0.0) / c.gap, &c};
   }
 }
 

@@ -36,8 +36,8 @@ class BarrierDuals {
 
  private:
   struct Dual {
-    double lambda = 0.0, curvature = 0.0, force = 0.0, excess = 0.0;
-    const BarrierContact* contact = nullptr;  ///< in base_contacts_
+    double lambda = 0.0, excess = 0.0;
+    const BarrierContact* contact = nullptr;  ///< in base_contacts_: its force and curvature
   };
   /// The curvature added to c's barrier curvature: (lambda - force)+ / gap.
   double excess(const BarrierContact& c) const;

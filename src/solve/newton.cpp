@@ -197,6 +197,8 @@ class Solver {
   /// triplets are appended to ev's and removed again: a copy cost 10 % of an iteration on the main
   /// job's sediment.
   Eigen::SparseMatrix<double> step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const;
+  /// The barrier duals start over at state_ (estimates = the present forces).
+  void restart_duals();
   void reserve_near_contacts();
   MinimizeSummary finish(Termination t, std::string message, bool certify);
 
@@ -267,13 +269,19 @@ void Solver::accept(Evaluation&& ev, const Eigen::VectorXd* step) {
   ev_ = std::move(ev);
   ++iterations_;
   if (opt_.barrier_duals) {
-    barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
-    if (step)
+    if (step) {
+      barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
       duals_.advance(*step, barrier_);
-    else
-      duals_.reset(barrier_);
+    } else {
+      restart_duals();
+    }
   }
   if (opt_.on_accept) opt_.on_accept(state_, ev_);
+}
+
+void Solver::restart_duals() {
+  barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
+  duals_.reset(barrier_);
 }
 
 Eigen::SparseMatrix<double> Solver::step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const {
@@ -626,10 +634,7 @@ MinimizeSummary Solver::run() {
   radius_ = opt_.max_step;
   if (opt_.pattern_margin > 0.0) reserve_near_contacts();
   trial_ = state_;
-  if (opt_.barrier_duals) {
-    barrier_ = enthalpy_.barrier_contacts(state_, dofs_);
-    duals_.reset(barrier_);
-  }
+  if (opt_.barrier_duals) restart_duals();
 
   while (true) {
     res_ = residual(state_, ev_);
