@@ -11,11 +11,14 @@
 #include <cstdio>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "oedo/build/initial_state.hpp"
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/blas_library.hpp"
 #include "solve/cholmod_wrap.hpp"
 
 namespace {
@@ -40,6 +43,7 @@ double time_median(int repeat, const std::function<void()>& f) {
 struct Row {
   std::string label;
   double pressure = 0.0;
+  std::string relax = "default";
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double factor_nnz = 0.0;  ///< nonzeros of L
@@ -58,13 +62,28 @@ void set_ordering(cholmod_common* c, const std::string& ordering) {
   c->postorder = 1;
 }
 
+/// CHOLMOD's supernodal amalgamation: "default" or "n0,n1,n2/z0,z1,z2" for common->nrelax and
+/// common->zrelax (how many explicit zeros a merged supernode may hold: more zeros, fewer and larger
+/// dense blocks for BLAS).
+void set_relax(cholmod_common* c, const std::string& relax) {
+  if (relax == "default") return;
+  double n[3], z[3];
+  if (std::sscanf(relax.c_str(), "%lf,%lf,%lf/%lf,%lf,%lf", &n[0], &n[1], &n[2], &z[0], &z[1], &z[2]) != 6)
+    throw std::invalid_argument("--relax: '" + relax + "' is not default or n0,n1,n2/z0,z1,z2");
+  for (int i = 0; i < 3; ++i) {
+    c->nrelax[i] = static_cast<size_t>(n[i]);
+    c->zrelax[i] = z[i];
+  }
+}
+
 Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
-            const std::string& ordering, int threads) {
+            const std::string& ordering, int threads, const std::string& relax) {
   const oedo::DofMap dofs = oedo::DofMap::build(state, model);
   const oedo::Enthalpy enthalpy(model, p * model.P_o, threads);
   Row row;
   row.label = label;
   row.threads = threads;
+  row.relax = relax;
   row.pressure = p;
   row.dofs = dofs.size;
   row.bonds = state.bonds.size();
@@ -81,6 +100,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   // often is): the cost does not depend on the values, only on the pattern.
   oedo::detail::CholmodCommon common(true);
   set_ordering(common.get(), ordering);
+  set_relax(common.get(), relax);
   oedo::detail::UpperBlockMatrix matrix(common.get());
   matrix.update_pattern(h, dofs.groups());
   const Eigen::VectorXd shift = Eigen::VectorXd::Constant(dofs.size, 10.0 * model.k_c);
@@ -98,19 +118,19 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "relax");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %s\n",
               r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
-              r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0);
+              r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, r.relax.c_str());
   std::fflush(stdout);
 }
 
@@ -124,6 +144,7 @@ int main(int argc, char** argv) {
   int repeat = 21;
   std::string ordering = "default";
   std::vector<int> threads{1};
+  std::vector<std::string> relax{"default"};
   app.add_option("SCENE", file, "scene file; none = the default scene (ignored with --from)");
   app.add_option("--set", overrides, "scene override KEY=VALUE");
   app.add_option("--from", from, "an oedo run output: benchmark its snapshots instead of a fresh build");
@@ -136,15 +157,20 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "thread counts of the bond and core terms, each measured in turn (1 2: "
                  "side by side)")
       ->capture_default_str();
+  app.add_option("--relax", relax, "CHOLMOD supernode amalgamation, each measured in turn: default | "
+                 "n0,n1,n2/z0,z1,z2 (nrelax, zrelax; CHOLMOD's default 4,16,48/0.8,0.1,0.05)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
+    std::printf("# blas: %s\n", oedo::blas_library().c_str());
     print_header();
     if (from.empty()) {
       const oedo::Scene scene =
           oedo::load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), overrides);
       const oedo::Model model = oedo::Model::from_scene(scene);
       const oedo::State state = oedo::build_initial_state(scene, model);
-      for (int t : threads) print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t));
+      for (const std::string& r : relax)
+        for (int t : threads) print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r));
       return 0;
     }
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -156,9 +182,10 @@ int main(int argc, char** argv) {
       if (k < 0) k += count;
       const oedo::State state = oedo::read_snapshot(from, k);
       const double p = oedo::read_snapshot_attributes(from, k).at("pressure");
-      for (int t : threads)
-        print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
-                      ordering, t));
+      for (const std::string& r : relax)
+        for (int t : threads)
+          print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
+                        ordering, t, r));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_kernels: %s\n", e.what());

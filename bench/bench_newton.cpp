@@ -13,6 +13,7 @@
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/newton.hpp"
+#include "oedo/solve/blas_library.hpp"
 
 namespace {
 
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
+    std::printf("# blas: %s\n", oedo::blas_library().c_str());
     std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
                 "not_pd", "anal", "evals", "cpu[s]", "outcome");
     std::stringstream list(snapshots);

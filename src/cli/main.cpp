@@ -6,11 +6,12 @@
 
 #include "commands.hpp"
 #include "oedo/scene/errors.hpp"
+#include "oedo/solve/blas_library.hpp"
 #include "oedo/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"oedo: quasistatic compaction of colloidal aggregates under uniaxial pressure"};
-  app.set_version_flag("--version", std::string("oedo ") + oedo::kVersion);
+  app.set_version_flag("--version", std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_library());
   app.require_subcommand(1);
   oedo::cli::add_scene_command(app);
   oedo::cli::add_build_command(app);
