@@ -15,6 +15,7 @@
 
 #include "barrier_duals.hpp"
 #include "cholmod_wrap.hpp"
+#include "roundoff_floor.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
 
@@ -586,33 +587,12 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
 }
 
 double Solver::roundoff_floor_ratio() {
-  // Each term's force carries an error of about eps times its stiffness times the length its
-  // geometry is computed from (a pair: 2a; a rotation: 2 radians of lever), and the nearest
-  // representable coordinates are an ulp apart (eps |x|, moving the force by H_dd eps |x|). So
-  // sum |H_dd| over the terms, not |sum H_dd|, times (2a + |x_d|) sets what the gradient resolves.
-  Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(n_);
-  for (const auto& t : ev_.triplets)
-    if (t.row() == t.col()) stiffness[t.row()] += std::abs(t.value());
-  Eigen::VectorXd length = Eigen::VectorXd::Constant(n_, 2.0 * model_.a);
-  for (int i = 0; i < state_.size(); ++i) {
-    length.segment<3>(dofs_.translation[i]) += state_.position[i].cwiseAbs();
-    if (dofs_.rotation[i] >= 0) length.segment<3>(dofs_.rotation[i]).setConstant(2.0);
-  }
-  if (dofs_.wall_bottom >= 0) length[dofs_.wall_bottom] += std::abs(state_.walls.bottom);
-  if (dofs_.wall_top >= 0) length[dofs_.wall_top] += std::abs(state_.walls.top);
-  if (dofs_.box_strain >= 0) length[dofs_.box_strain] = 1.0;
+  const Eigen::VectorXd floor = detail::roundoff_floor(state_, dofs_, ev_, model_, enthalpy_.pressure(), opt_.floor_factor);
   const ResidualScales scales = residual_scales(state_, model_, enthalpy_.pressure());
-  const Eigen::VectorXd inverse_scale = relative_gradient(Eigen::VectorXd::Ones(n_), dofs_, scales);
-  double ratio = 0.0;
-  res_.floor = 0.0;
-  for (int d = 0; d < n_; ++d) {
-    const double floor =
-        opt_.floor_factor * std::numeric_limits<double>::epsilon() * length[d] * stiffness[d] * inverse_scale[d];
-    res_.floor = std::max(res_.floor, floor);
-    ratio = std::max(ratio, std::abs(ev_.gradient[d]) * inverse_scale[d] / (opt_.tolerance + floor));
-  }
-  res_.floor_ratio = ratio;
-  return ratio;
+  const Eigen::VectorXd relative = relative_gradient(ev_.gradient, dofs_, scales).cwiseAbs();
+  res_.floor = n_ > 0 ? floor.maxCoeff() : 0.0;
+  res_.floor_ratio = n_ > 0 ? (relative.array() / (opt_.tolerance + floor.array())).maxCoeff() : 0.0;
+  return res_.floor_ratio;
 }
 
 MinimizeSummary Solver::run() {

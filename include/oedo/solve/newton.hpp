@@ -2,10 +2,12 @@
 // Sparse Newton minimization of the enthalpy at fixed bond topology and slab membership, with
 // CHOLMOD. Converged means Residual::relative <= tolerance, or, when the trust region has collapsed,
 // that every residual component is within what double precision resolves (the round-off floor:
-// |g_d| <= tolerance * scale_d + floor_factor * eps * L_d * sum over terms of |H_dd|, L_d = 2a + |x_d|
-// for positions and walls, 2 for rotations, 1 for the box strain; at small loads it lies above
-// tolerance * pi a^2 P, and such a stop says so in its message). Certified means, in addition, that the
-// final Hessian (exact zero modes aside) has no eigenvalue below -certify_shift on the Jacobi scale.
+// |g_d| <= tolerance * scale_d + floor_factor * eps * L_d * sum over terms of |H_dd|, L_d = 2a + the
+// largest |x| along d's axis among the sphere (or wall) and everything it interacts with, for
+// positions and walls, 2 for rotations, 1 for the box strain (src/solve/roundoff_floor.hpp); at
+// small loads it lies above tolerance * pi a^2 P, and such a stop says so in its message).
+// Certified means, in addition, that the final Hessian (exact zero modes aside) has no eigenvalue
+// below -certify_shift on the Jacobi scale.
 // Every accepted state is feasible (no overlap past the hard limit).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -104,7 +106,10 @@ struct NewtonOptions {
   /// region collapsed: up to 4.5 times the factor-1 floor on a 64-sphere sediment at P/P_o = 1e-5,
   /// up to 25 times at contacts pressed into the hard-limit barrier (N = 512 at P/P_o = 1e4, whose
   /// log barrier takes the distance to the limit by a subtraction). Stalls that are not round-off
-  /// sit 100 times and more above it (tests/run/test_roundoff_floor.cpp).
+  /// sit 100 times and more above it (tests/run/test_roundoff_floor.cpp). The main job's last step
+  /// (N = 500, P/P_o = 1e4) stalled at 39 times the factor-1 floor when L_d took the sphere's own
+  /// coordinate alone, on spheres near x = 0 bonded across the periodic boundary; with the
+  /// partners' coordinates, 13.6 times.
   double floor_factor = 32.0;
 
   /// Called after every accepted step with the new state and its evaluation (logging, tests).

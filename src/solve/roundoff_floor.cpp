@@ -1,0 +1,72 @@
+// The round-off floor per dof (roundoff_floor.hpp).
+#include "roundoff_floor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "oedo/solve/residual.hpp"
+
+namespace oedo::detail {
+
+namespace {
+
+/// Where a dof's coordinate lives: the sphere and axis of a translation, the axis z of a wall, or
+/// nothing (rotations, the box strain), whose lengths do not come from coordinates.
+struct Coordinate {
+  int axis = -1;
+  double magnitude = 0.0;
+};
+
+std::vector<Coordinate> coordinates(const State& state, const DofMap& dofs) {
+  std::vector<Coordinate> c(dofs.size);
+  for (int i = 0; i < state.size(); ++i)
+    for (int axis = 0; axis < 3; ++axis) c[dofs.translation[i] + axis] = {axis, std::abs(state.position[i][axis])};
+  if (dofs.wall_bottom >= 0) c[dofs.wall_bottom] = {2, std::abs(state.walls.bottom)};
+  if (dofs.wall_top >= 0) c[dofs.wall_top] = {2, std::abs(state.walls.top)};
+  return c;
+}
+
+}  // namespace
+
+Eigen::VectorXd roundoff_floor(const State& state, const DofMap& dofs, const Evaluation& ev, const Model& model,
+                               double pressure, double floor_factor) {
+  const int n = dofs.size;
+  // Sphere of each translation and rotation dof, so that a coupling to any dof of a partner sphere
+  // brings in the partner's coordinate along this dof's axis.
+  std::vector<int> sphere(n, -1);
+  for (int i = 0; i < state.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      sphere[dofs.translation[i] + k] = i;
+      if (dofs.rotation[i] >= 0) sphere[dofs.rotation[i] + k] = i;
+    }
+  const std::vector<Coordinate> coordinate = coordinates(state, dofs);
+  auto partner_magnitude = [&](int axis, int other) {
+    if (sphere[other] >= 0) return std::abs(state.position[sphere[other]][axis]);
+    return coordinate[other].axis == axis ? coordinate[other].magnitude : 0.0;
+  };
+
+  Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(n);
+  std::vector<double> reach(n, 0.0);  // the largest |x| along the dof's axis it is computed from
+  for (int d = 0; d < n; ++d) reach[d] = coordinate[d].magnitude;
+  for (const auto& t : ev.triplets) {
+    const int r = static_cast<int>(t.row()), s = static_cast<int>(t.col());
+    if (r == s) {
+      stiffness[r] += std::abs(t.value());
+    } else if (coordinate[r].axis >= 0) {  // both triangles are stored: (s, r) comes as its own triplet
+      reach[r] = std::max(reach[r], partner_magnitude(coordinate[r].axis, s));
+    }
+  }
+
+  Eigen::VectorXd length(n);
+  for (int d = 0; d < n; ++d) length[d] = coordinate[d].axis >= 0 ? 2.0 * model.a + reach[d] : 2.0;
+  if (dofs.box_strain >= 0) length[dofs.box_strain] = 1.0;
+
+  const ResidualScales scales = residual_scales(state, model, pressure);
+  const Eigen::VectorXd inverse_scale = relative_gradient(Eigen::VectorXd::Ones(n), dofs, scales);
+  return floor_factor * std::numeric_limits<double>::epsilon() *
+         length.cwiseProduct(stiffness).cwiseProduct(inverse_scale);
+}
+
+}  // namespace oedo::detail
