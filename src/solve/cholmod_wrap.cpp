@@ -37,6 +37,12 @@ CholmodCommon::CholmodCommon(bool ll) {
   common_.final_ll = ll ? 1 : 0;
   // Inertia needs D: only the simplicial factorization offers LDL'.
   if (!ll) common_.supernodal = CHOLMOD_SIMPLICIAL;
+  // Merge supernodes of up to twice CHOLMOD's default sizes (4, 16, 48 columns): a dof group is 3
+  // columns, so the defaults leave many small dense blocks that BLAS runs slowly. On the main job's
+  // states the factorization took 5-16 % less time (bench_kernels --relax, bench/README.md).
+  common_.nrelax[0] = 8;
+  common_.nrelax[1] = 32;
+  common_.nrelax[2] = 96;
   common_.quick_return_if_not_posdef = 1;
 }
 
