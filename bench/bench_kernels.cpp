@@ -19,6 +19,7 @@
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/blas_library.hpp"
+#include "oedo/solve/newton.hpp"
 #include "solve/cholmod_wrap.hpp"
 
 namespace {
@@ -46,6 +47,7 @@ struct Row {
   std::string relax = "default";
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
+  double certify = 0.0, zero_modes = 0.0;  ///< Newton's certification of a minimum; its zero-mode count
   double factor_nnz = 0.0;  ///< nonzeros of L
   double flops = 0.0;       ///< of one numeric factorization, CHOLMOD's count from the analysis
 };
@@ -114,23 +116,33 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
   row.factor_nnz = static_cast<double>(common.get()->lnz);
   row.flops = common.get()->fl;
+  // What Newton adds at a minimum: the certification (a supernodal LL' of the Jacobi-scaled H plus
+  // a shift, with its own analysis) after each minimization, and once per step the zero-mode count
+  // (an evaluation and a simplicial LDL' besides). Both at the stored state, which at a settled
+  // step is a certified minimum, as in a run.
+  const oedo::NewtonOptions newton;
+  row.certify = time_median(repeat, [&] {
+    oedo::hessian_inertia(h, newton.certify_shift, {}, newton.certify_floor, nullptr, oedo::InertiaCount::negative);
+  });
+  row.zero_modes = time_median(repeat, [&] { oedo::count_zero_modes(state, dofs, enthalpy, newton); });
   return row;
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "relax");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %s\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %s\n",
               r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
-              r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, r.relax.c_str());
+              r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
+              r.relax.c_str());
   std::fflush(stdout);
 }
 

@@ -3,7 +3,8 @@
 // direction of negative curvature read off the same factor. The scaling makes the threshold
 // relative to each dof's own stiffness, so a stiff barrier elsewhere cannot hide a soft saddle.
 // A supernodal LL^T of S H S + shift I goes first: where it exists there is no eigenvalue below
-// -shift (the usual outcome at a minimum), and it costs a tenth of a simplicial LDL^T.
+// -shift (the usual outcome at a minimum), and it costs a tenth of a simplicial LDL^T. Where all
+// classes are counted, one of S H S - shift I follows: where that exists too, nothing is near zero.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -94,27 +95,42 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   std::vector<int> group(n);
   for (int d = 0; d < n; ++d) group[d] = d;
 
-  // S H S + shift I positive definite <=> no eigenvalue of S H S below -shift.
-  bool no_negative = false;
+  // S H S + shift I positive definite <=> no eigenvalue of S H S below -shift; S H S - shift I
+  // positive definite <=> none below +shift either, so none near zero. The second LL' settles the
+  // usual minimum (no near-zero mode) at a tenth of the simplicial LDL' that would count them.
+  bool no_negative = false, no_near_zero = false;
   {
     Factorization ll(true, hessian, group);
     if (!ll.analyzed) {
       out.message = "hessian_inertia: CHOLMOD analysis failed";
       return out;
     }
-    ll.matrix.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, shift));
-    const detail::FactorStatus status = ll.factor.factorize(ll.matrix.get());
-    if (status == detail::FactorStatus::fatal) {
+    auto positive_definite = [&](double sigma, bool& result) {
+      ll.matrix.fill(hessian, scale, pinned, Eigen::VectorXd::Constant(n, sigma));
+      const detail::FactorStatus status = ll.factor.factorize(ll.matrix.get());
+      result = status == detail::FactorStatus::ok;
+      return status != detail::FactorStatus::fatal;
+    };
+    if (!positive_definite(shift, no_negative) ||
+        (no_negative && count == InertiaCount::all && !positive_definite(-shift, no_near_zero))) {
       out.message = "hessian_inertia: CHOLMOD LL' factorization failed";
       return out;
     }
-    no_negative = status == detail::FactorStatus::ok;
   }
   if (no_negative && count == InertiaCount::negative) {
     out.ok = true;
     out.negative = 0;
     out.message = fmt::format("no negative eigenvalue (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
                               shift);
+    return out;
+  }
+  if (no_near_zero) {
+    out.ok = true;
+    out.negative = 0;
+    out.near_zero = 0;
+    out.positive = n - n_pinned;
+    out.message = fmt::format("0 negative, 0 near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
+                              out.positive, shift);
     return out;
   }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <limits>
+#include <utility>
 
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/solve/newton.hpp"
@@ -172,6 +173,21 @@ TEST(NewtonInertia, NegativeOnlyCountAgreesWithTheFullOneAndSkipsTheRest) {
   ASSERT_TRUE(in.ok) << in.message;
   EXPECT_EQ(in.negative, 0);
   EXPECT_EQ(in.near_zero, 1);
+}
+
+TEST(NewtonInertia, AnEigenvalueJustAboveTheThresholdIsNotNearZero) {
+  // Either side of +shift: 1.5e-13 and 0.5e-13 read as 1.5e-9 and 0.5e-9 on the Jacobi scale
+  // (floor 1e-4 times the median 1). The first is a positive eigenvalue (S H S - shift I is
+  // positive definite: the count stops at two LL'), the second a near-zero one (the LDL' counts).
+  Eigen::MatrixXd d = Eigen::MatrixXd::Identity(3, 3);
+  for (const auto& [value, near_zero] : {std::pair{1.5e-13, 0}, std::pair{0.5e-13, 1}, std::pair{0.0, 1}}) {
+    d(1, 1) = value;
+    const Inertia in = hessian_inertia(sparse(d), 1e-9);
+    ASSERT_TRUE(in.ok) << in.message;
+    EXPECT_EQ(in.negative, 0) << value;
+    EXPECT_EQ(in.near_zero, near_zero) << value;
+    EXPECT_EQ(in.positive, 3 - near_zero) << value;
+  }
 }
 
 TEST(NewtonInertia, ZeroModesAreCountedApartAndPinnedRowsRemoved) {
