@@ -7,6 +7,8 @@ Fit windows (the paper gives none; Fig. 8 shows straight lines over about two de
   'low'  : P/P_o in [0.1, 10]   (the paper's elastic regime for E_d/E_o >= 360 lies here)
   'high' : P/P_o in [10, 1000]  (the plastic regime of 1 < E_d/E_o < 100)
 Each fit is least squares of log P against log phi; the error is the standard error of the slope.
+Cases with no file in out/ keep their committed rows of results.csv and their line of results.md
+(out/ is not committed: the run files of earlier machines are gone, their tables are not).
 Run: /usr/bin/python3 studies/compaction/analyse.py
 """
 import csv
@@ -38,6 +40,40 @@ def read_case(path):
     return data
 
 
+def committed_cases():
+    """The cases of the committed results.csv, as read_case gives them (N from results.md), and
+    each case's results.md line."""
+    data, lines = {}, {}
+    md = os.path.join(HERE, "results.md")
+    if os.path.exists(md):
+        with open(md) as f:
+            for line in f:
+                cells = [c.strip() for c in line.strip().strip("|").split("|")]
+                if len(cells) > 2 and cells[1].isdigit():
+                    lines[cells[0]] = line.rstrip("\n")
+    csv_path = os.path.join(HERE, "results.csv")
+    if not os.path.exists(csv_path):
+        return data, lines
+    with open(csv_path, newline="") as f:
+        rows = {}
+        for row in csv.DictReader(f):
+            rows.setdefault(row["case"], []).append(row)
+    for name, rs in rows.items():
+        data[name] = {c: np.array([float(r[c]) for r in rs]) for c in COLUMNS}
+        if name in lines:
+            data[name]["N"] = int(lines[name].strip("|").split("|")[1])
+    return data, lines
+
+
+def all_cases(prefix=""):
+    """Every case: read from out/<case>.h5 where the file is there, else from the committed tables."""
+    data, _ = committed_cases()
+    out = {k: v for k, v in data.items() if k.startswith(prefix)}
+    for path in sorted(glob.glob(os.path.join(OUT, prefix + "*.h5"))):
+        out[os.path.basename(path)[:-3]] = read_case(path)
+    return dict(sorted(out.items()))
+
+
 def fit_exponent(p, phi, lo, hi):
     sel = (p >= lo) & (p <= hi) & np.isfinite(phi)
     if sel.sum() < 4:
@@ -53,11 +89,13 @@ def fit_exponent(p, phi, lo, hi):
 
 
 def main():
-    cases = {}
+    committed, committed_lines = committed_cases()
+    fresh = {}
     for path in sorted(glob.glob(os.path.join(OUT, "*.h5"))):
         name = os.path.basename(path)[:-3]
-        cases[name] = read_case(path)
-        cases[name]["complete"] = os.path.exists(os.path.join(OUT, name + ".done"))
+        fresh[name] = read_case(path)
+        fresh[name]["complete"] = os.path.exists(os.path.join(OUT, name + ".done"))
+    cases = dict(sorted({**{k: v for k, v in committed.items() if k not in fresh}, **fresh}.items()))
     with open(os.path.join(HERE, "results.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["case"] + COLUMNS)
@@ -69,6 +107,10 @@ def main():
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, d in cases.items():
         p, phi = d["pressure"], d["phi"]
+        if name not in fresh:
+            if name in committed_lines:
+                lines.append(committed_lines[name])
+            continue
         if len(p) == 0:
             continue
         fits = {k: fit_exponent(p, phi, *w) for k, w in WINDOWS.items()}

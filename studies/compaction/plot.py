@@ -1,10 +1,9 @@
 #!/usr/bin/env python3
-"""Compaction figures from out/<case>.h5: fig8_pressure_phi.png (P against phi, log-log, every
+"""Compaction figures from out/<case>.h5, or results.csv for cases without a file: fig8_pressure_phi.png (P against phi, log-log, every
 fragility, with the paper's slopes 4.4 and 1.7 for reference), fig9_breakage.png (bonds broken per
 step and bonds per sphere against P), fig5_independence.png (E_d/E_o = 1 at two N and three n_t),
 slab_vs_piston.png, core_stiffness.png. Run: /usr/bin/python3 studies/compaction/plot.py
 """
-import glob
 import os
 
 import matplotlib
@@ -13,16 +12,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from analyse import OUT, read_case
+from analyse import all_cases
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def cases(prefix):
-    out = {}
-    for path in sorted(glob.glob(os.path.join(OUT, prefix + "*.h5"))):
-        out[os.path.basename(path)[:-3]] = read_case(path)
-    return out
+    """out/<case>.h5 where it is there, else the case's committed rows of results.csv."""
+    return all_cases(prefix)
 
 
 def fragility(name):
