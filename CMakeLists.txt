@@ -77,6 +77,10 @@ target_link_libraries(bench_newton PRIVATE oedo_core CLI11::CLI11)
 add_executable(bench_kernels bench/bench_kernels.cpp)
 target_include_directories(bench_kernels PRIVATE src)
 target_link_libraries(bench_kernels PRIVATE oedo_core CLI11::CLI11)
+# Measured rounding of the residual force against Newton's round-off floor (a private estimate).
+add_executable(bench_gradient_noise bench/bench_gradient_noise.cpp)
+target_include_directories(bench_gradient_noise PRIVATE src)
+target_link_libraries(bench_gradient_noise PRIVATE oedo_core CLI11::CLI11)
 
 # Studies (studies/<name>/): programs that the studies' run.sh scripts build on demand.
 add_subdirectory(studies)
