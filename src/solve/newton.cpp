@@ -181,6 +181,8 @@ class Solver {
   /// The largest ratio, over dofs, of a residual to tolerance plus its round-off floor (newton.hpp):
   /// <= 1 when the state is as converged as double precision allows. Sets res_.floor and res_.floor_ratio.
   double roundoff_floor_ratio();
+  /// max over dofs of |relative residual| / (tolerance + round-off floor) at s (ev with its Hessian).
+  double floor_ratio(const State& s, const Evaluation& ev, double* largest_floor = nullptr) const;
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
   Outcome take(Trial&& trial, double length, const Eigen::VectorXd& step);
   /// fit_radius = false: the first positive definite shift from a quarter of the last one, its step
@@ -403,10 +405,16 @@ Solver::Outcome Solver::try_direction(const System& sys, const Eigen::VectorXd& 
       if (out.ok || ratio_halvings++ >= opt_.ratio_backtracks) break;
       continue;
     }
-    // The enthalpy cannot resolve this step: judge it by the residual instead.
+    // The enthalpy cannot resolve this step: judge it by the residual instead. The largest residual
+    // alone misleads near the floor, where it sits on a stiff dof whose value is rounding and moves
+    // at random from step to step, so a soft dof that is not converged yet never sees a step
+    // accepted (E_d/E_o = 1e4, c_core = 10: a residual 5 times its measured rounding, the trust
+    // radius collapsed; bench/README.md). So a step also counts if it lowers the largest residual
+    // relative to each dof's tolerance plus round-off floor.
     if (!evaluate(trial_, Need::hessian, out.ev, error))
       return {true, Termination::failure, "at a trial step: " + error};
-    out.ok = actual >= -noise && residual(trial_, out.ev).relative < res_.relative;
+    out.ok = actual >= -noise && (residual(trial_, out.ev).relative < res_.relative ||
+                                  floor_ratio(trial_, out.ev) < floor_ratio(state_, ev_));
     out.rho = out.ok ? 1.0 : 0.0;
     break;
   }
@@ -586,12 +594,16 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
   return s;
 }
 
+double Solver::floor_ratio(const State& s, const Evaluation& ev, double* largest_floor) const {
+  const Eigen::VectorXd floor = detail::roundoff_floor(s, dofs_, ev, model_, enthalpy_.pressure(), opt_.floor_factor);
+  const ResidualScales scales = residual_scales(s, model_, enthalpy_.pressure());
+  const Eigen::VectorXd relative = relative_gradient(ev.gradient, dofs_, scales).cwiseAbs();
+  if (largest_floor) *largest_floor = n_ > 0 ? floor.maxCoeff() : 0.0;
+  return n_ > 0 ? (relative.array() / (opt_.tolerance + floor.array())).maxCoeff() : 0.0;
+}
+
 double Solver::roundoff_floor_ratio() {
-  const Eigen::VectorXd floor = detail::roundoff_floor(state_, dofs_, ev_, model_, enthalpy_.pressure(), opt_.floor_factor);
-  const ResidualScales scales = residual_scales(state_, model_, enthalpy_.pressure());
-  const Eigen::VectorXd relative = relative_gradient(ev_.gradient, dofs_, scales).cwiseAbs();
-  res_.floor = n_ > 0 ? floor.maxCoeff() : 0.0;
-  res_.floor_ratio = n_ > 0 ? (relative.array() / (opt_.tolerance + floor.array())).maxCoeff() : 0.0;
+  res_.floor_ratio = floor_ratio(state_, ev_, &res_.floor);
   return res_.floor_ratio;
 }
 

@@ -426,24 +426,28 @@ namespace oedo {
 namespace {
 
 // solver.barrier_duals reaches Newton: from one settled state, a tenfold load (contacts pressed deep
-// into the hard-limit barrier) takes another number of Newton iterations with the duals off, and
-// both ends are equilibria of the same enthalpy.
+// into the hard-limit barrier) takes another path with the duals off (a run is deterministic, so
+// without an effect of the setting both would be bit for bit the same; the iteration counts alone
+// can coincide), and both ends are equilibria of the same enthalpy.
 TEST(BarrierDualsSetting, ReachesNewtonAndKeepsTheEquilibrium) {
   Scene scene = small_sediment({"solver.kind=newton", "solver.max_passes=1"});
   const Model model = Model::from_scene(scene);
   State start = build_initial_state(scene, model);
   ASSERT_EQ(equilibrate(start, model, 10.0, scene.solver).last.termination, Termination::converged);
   StepReport report[2];
+  State end[2];
   for (bool duals : {false, true}) {
     Scene s = small_sediment({"solver.kind=newton", "solver.max_passes=1",
                               fmt::format("solver.barrier_duals={}", duals ? "true" : "false")});
     EXPECT_EQ(s.solver.barrier_duals, duals);
     State state = start;
     report[duals] = equilibrate(state, model, 100.0, s.solver);
+    end[duals] = state;
     EXPECT_EQ(report[duals].last.termination, Termination::converged) << report[duals].last.message;
     EXPECT_GT(report[duals].observed.max_overlap, model.barrier_onset) << "contacts in the barrier";
   }
-  EXPECT_NE(report[0].iterations, report[1].iterations);
+  EXPECT_TRUE(report[0].iterations != report[1].iterations || end[0].position != end[1].position)
+      << "the same path with and without the duals";
   EXPECT_NEAR(report[1].last.enthalpy, report[0].last.enthalpy, 1e-9 * std::abs(report[0].last.enthalpy));
 }
 
