@@ -54,8 +54,11 @@ def fig8():
         extra = f" ({variant(name)})" if variant(name) else ""
         # The 0.04 run with 500 passes per step stops at P/P_o = 1 (README): thin, behind the capped one.
         thin = e == 0.04 and not variant(name)
+        # c_core = 1 (the E_d/E_o = 1e4 runs made before c_core = 10 converged): faint, open markers.
+        faint = thin or variant(name) == "c1"
         ax.loglog(d["phi"], d["pressure"], "o-" if seed == "1" else "s--", ms=1.5 if thin else 2.5,
-                  lw=0.6 if thin else 1, alpha=0.5 if thin else 1.0, color=colours.get(e, "grey"),
+                  lw=0.6 if faint else 1, alpha=0.4 if faint else 1.0, color=colours.get(e, "grey"),
+                  mfc="none" if variant(name) == "c1" else None,
                   label=f"E_d/E_o = {e:g}{extra}, seed {seed}")
     reference_slopes(ax, 0.3, 0.1)
     ax.set_xlim(0.12, 0.8)
