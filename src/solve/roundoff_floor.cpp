@@ -47,6 +47,9 @@ Eigen::VectorXd roundoff_floor(const State& state, const DofMap& dofs, const Eva
     return coordinate[other].axis == axis ? coordinate[other].magnitude : 0.0;
   };
 
+  // Each term's force carries an error of about eps times its stiffness times the length its
+  // geometry is computed from, and terms of either sign add their errors: so the sum over terms of
+  // |H_dd|, not |sum H_dd| (which cancels where compressed and stretched springs meet).
   Eigen::VectorXd stiffness = Eigen::VectorXd::Zero(n);
   std::vector<double> reach(n, 0.0);  // the largest |x| along the dof's axis it is computed from
   for (int d = 0; d < n; ++d) reach[d] = coordinate[d].magnitude;
