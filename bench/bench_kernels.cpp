@@ -64,9 +64,9 @@ void set_ordering(cholmod_common* c, const std::string& ordering) {
   c->postorder = 1;
 }
 
-/// CHOLMOD's supernodal amalgamation: "default" or "n0,n1,n2/z0,z1,z2" for common->nrelax and
-/// common->zrelax (how many explicit zeros a merged supernode may hold: more zeros, fewer and larger
-/// dense blocks for BLAS).
+/// CHOLMOD's supernodal amalgamation: "default" (oedo's, cholmod_wrap.cpp) or "n0,n1,n2/z0,z1,z2"
+/// for common->nrelax and common->zrelax (how many explicit zeros a merged supernode may hold: more
+/// zeros, fewer and larger dense blocks for BLAS).
 void set_relax(cholmod_common* c, const std::string& relax) {
   if (relax == "default") return;
   double n[3], z[3];
@@ -169,8 +169,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "thread counts of the bond and core terms, each measured in turn (1 2: "
                  "side by side)")
       ->capture_default_str();
-  app.add_option("--relax", relax, "CHOLMOD supernode amalgamation, each measured in turn: default | "
-                 "n0,n1,n2/z0,z1,z2 (nrelax, zrelax; CHOLMOD's default 4,16,48/0.8,0.1,0.05)")
+  app.add_option("--relax", relax, "CHOLMOD supernode amalgamation, each measured in turn: default (oedo's: "
+                 "8,32,96/0.8,0.1,0.05) | n0,n1,n2/z0,z1,z2 (nrelax, zrelax; CHOLMOD's own 4,16,48/0.8,0.1,0.05)")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
