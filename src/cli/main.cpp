@@ -3,6 +3,8 @@
 // signal 128 + its number; nothing half-written is left at an output path.
 #include <cstdio>
 #include <exception>
+#include <functional>
+#include <string>
 
 #include "commands.hpp"
 #include "oedo/scene/errors.hpp"
@@ -11,7 +13,9 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"oedo: quasistatic compaction of colloidal aggregates under uniaxial pressure"};
-  app.set_version_flag("--version", std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_library());
+  app.set_version_flag("--version", std::function<std::string()>([] {
+                         return std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_library();
+                       }));
   app.require_subcommand(1);
   oedo::cli::add_scene_command(app);
   oedo::cli::add_build_command(app);
