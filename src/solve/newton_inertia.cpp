@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "cholmod_wrap.hpp"
 #include "oedo/solve/newton.hpp"
@@ -41,6 +42,11 @@ Pivots count_pivots(detail::CholmodFactor& factor, detail::UpperBlockMatrix& a) 
     }
   }
   return p;
+}
+
+std::string all_counts(const Inertia& in, double shift) {
+  return fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})", in.negative,
+                     in.near_zero, in.positive, shift);
 }
 
 /// One CHOLMOD factorization set-up on the pattern of H, analysed once: ll = true for a supernodal
@@ -129,8 +135,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
     out.negative = 0;
     out.near_zero = 0;
     out.positive = n - n_pinned;
-    out.message = fmt::format("0 negative, 0 near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
-                              out.positive, shift);
+    out.message = all_counts(out, shift);
     return out;
   }
 
@@ -166,8 +171,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   if (count == InertiaCount::all) {
     out.near_zero = below.negative - negative.negative;
     out.positive = n - n_pinned - below.negative;
-    out.message = fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})",
-                              out.negative, out.near_zero, out.positive, shift);
+    out.message = all_counts(out, shift);
   } else {
     out.message = fmt::format("{} negative eigenvalues (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
                               out.negative, shift);
