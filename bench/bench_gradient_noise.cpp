@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "oedo/energy/enthalpy.hpp"
@@ -46,8 +47,9 @@ int main(int argc, char** argv) {
     const oedo::Model model = oedo::Model::from_scene(scene);
     const double factor = oedo::NewtonOptions{}.floor_factor;
     const int count = oedo::snapshot_count(from);
+    const std::string worst_label = "max |g|/(" + std::to_string(static_cast<int>(factor)) + "fl1)";
     std::printf("%-9s %10s %6s %12s %12s %12s %12s %12s %12s %8s\n", "snapshot", "P/P_o", "dofs", "max|g|",
-                "max noise", "noise/fl1 50%", "noise/fl1 99%", "noise/fl1 max", "max |g|/(32fl1)", "over");
+                "max noise", "noise/fl1 50%", "noise/fl1 99%", "noise/fl1 max", worst_label.c_str(), "over");
     std::stringstream list(snapshots);
     for (std::string item; std::getline(list, item, ',');) {
       int k = std::stoi(item);

@@ -12,8 +12,8 @@ namespace oedo::detail {
 
 namespace {
 
-/// Where a dof's coordinate lives: the sphere and axis of a translation, the axis z of a wall, or
-/// nothing (rotations, the box strain), whose lengths do not come from coordinates.
+/// A dof's coordinate: the axis and |x| of a translation, z and |z| of a wall, or none (axis -1:
+/// rotations and the box strain, whose lengths do not come from coordinates).
 struct Coordinate {
   int axis = -1;
   double magnitude = 0.0;
