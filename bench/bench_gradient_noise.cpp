@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -20,8 +19,27 @@
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
 #include "solve/roundoff_floor.hpp"
+#include "snapshot_list.hpp"
 
 namespace {
+
+// The kinds of dof, each with its own kind of floor estimate (roundoff_floor.hpp): the worst ratio
+// of measured noise to the estimate per kind says where the estimate is short.
+enum DofKind { lateral, vertical, rotation, wall, kinds };
+const char* const kind_name[kinds] = {"x,y", "z", "rot", "wall"};
+
+std::vector<int> dof_kinds(const oedo::DofMap& dofs) {
+  std::vector<int> kind(dofs.size, -1);
+  for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
+    kind[dofs.translation[i]] = kind[dofs.translation[i] + 1] = lateral;
+    kind[dofs.translation[i] + 2] = vertical;
+    if (dofs.rotation[i] >= 0)
+      for (int k = 0; k < 3; ++k) kind[dofs.rotation[i] + k] = rotation;
+  }
+  if (dofs.wall_bottom >= 0) kind[dofs.wall_bottom] = wall;
+  if (dofs.wall_top >= 0) kind[dofs.wall_top] = wall;
+  return kind;
+}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -35,11 +53,14 @@ double quantile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   CLI::App app{"oedo gradient noise: measured rounding of the residual force against Newton's floor estimate"};
   std::string from, snapshots = "1,-1";
-  int shifts = 6;
+  int shifts = 6, listed = 20;
   app.add_option("--from", from, "an oedo run output (a laterally periodic scene)")->required();
   app.add_option("--snapshots", snapshots, "comma-separated snapshot indices, -1 = last")->capture_default_str();
   app.add_option("--shifts", shifts, "rigid lateral shifts measured (the noise is their largest difference)")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  app.add_option("--list", listed, "dofs over Newton's floor listed per snapshot, the worst first")
+      ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -48,13 +69,11 @@ int main(int argc, char** argv) {
     const double factor = oedo::NewtonOptions{}.floor_factor;
     const int count = oedo::snapshot_count(from);
     const std::string worst_label = "max |g|/(" + std::to_string(static_cast<int>(factor)) + "fl1)";
-    std::printf("%-9s %10s %6s %12s %12s %12s %12s %12s %12s %8s\n", "snapshot", "P/P_o", "dofs", "max|g|",
-                "max noise", "noise/fl1 50%", "noise/fl1 99%", "noise/fl1 max", worst_label.c_str(), "over");
-    std::stringstream list(snapshots);
-    for (std::string item; std::getline(list, item, ',');) {
-      int k = std::stoi(item);
-      if (k < 0) k += count;
-      if (k < 0 || k >= count) throw std::runtime_error("--snapshots: " + item + " is not a snapshot");
+    std::printf("%-9s %10s %6s %12s %12s %12s %12s %12s", "snapshot", "P/P_o", "dofs", "max|g|", "max noise",
+                "noise/fl1 50%", "noise/fl1 99%", "noise/fl1 max");
+    for (const char* name : kind_name) std::printf(" %9s", (std::string("max ") + name).c_str());
+    std::printf(" %12s %8s\n", worst_label.c_str(), "over");
+    for (const int k : oedo::bench::parse_snapshot_list(snapshots, count)) {
       const oedo::State state = oedo::read_snapshot(from, k);
       if (!(state.box.length.x() > 0.0 && state.box.length.y() > 0.0))
         throw std::runtime_error("snapshot " + std::to_string(k) + ": the box is not periodic sideways");
@@ -66,32 +85,27 @@ int main(int argc, char** argv) {
       const oedo::ResidualScales scales = oedo::residual_scales(state, model, pressure);
       const Eigen::VectorXd g = oedo::relative_gradient(ev.gradient, dofs, scales);
       const Eigen::VectorXd floor1 = oedo::detail::roundoff_floor(state, dofs, ev, model, pressure, 1.0);
-      Eigen::VectorXd noise = Eigen::VectorXd::Zero(dofs.size);
-      for (int s = 0; s < shifts; ++s) {
-        // Irregular shifts within half a diameter either way: the coordinates round differently
-        // but keep their magnitude, and with it the size of their rounding.
-        const double fx = std::fmod(0.3711 + 0.6180339887 * s, 1.0) - 0.5;
-        const double fy = std::fmod(0.137 + 0.4142135624 * s, 1.0) - 0.5;
-        oedo::State shifted = state;
-        for (auto& x : shifted.position) {
-          x.x() += fx * 2.0 * model.a;
-          x.y() += fy * 2.0 * model.a;
-        }
-        const oedo::Evaluation e = enthalpy.evaluate(shifted, dofs, oedo::Need::gradient);
-        noise = noise.cwiseMax((oedo::relative_gradient(e.gradient, dofs, scales) - g).cwiseAbs());
-      }
+      const Eigen::VectorXd noise = oedo::detail::measured_gradient_noise(state, dofs, ev, enthalpy, shifts);
       std::vector<double> ratio;
-      double worst = 0.0;
+      double worst = 0.0, worst_of_kind[kinds] = {};
       std::vector<int> over;
+      const std::vector<int> kind = dof_kinds(dofs);
       for (int d = 0; d < dofs.size; ++d) {
         if (floor1[d] <= 0.0) continue;
         ratio.push_back(noise[d] / floor1[d]);
+        if (kind[d] >= 0) worst_of_kind[kind[d]] = std::max(worst_of_kind[kind[d]], ratio.back());
         worst = std::max(worst, std::abs(g[d]) / (factor * floor1[d]));
         if (std::abs(g[d]) > factor * floor1[d]) over.push_back(d);
       }
-      std::printf("%-9d %10.4g %6d %12.3g %12.3g %12.3g %12.3g %12.3g %12.3g %8zu\n", k, p, dofs.size,
-                  g.cwiseAbs().maxCoeff(), noise.maxCoeff(), quantile(ratio, 0.5), quantile(ratio, 0.99),
-                  ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()), worst, over.size());
+      std::printf("%-9d %10.4g %6d %12.3g %12.3g %12.3g %12.3g %12.3g", k, p, dofs.size, g.cwiseAbs().maxCoeff(),
+                  noise.maxCoeff(), quantile(ratio, 0.5), quantile(ratio, 0.99),
+                  ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end()));
+      for (const double w : worst_of_kind) std::printf(" %9.3g", w);
+      std::printf(" %12.3g %8zu\n", worst, over.size());
+      std::sort(over.begin(), over.end(), [&](int a, int b) {
+        return std::abs(g[a]) / floor1[a] > std::abs(g[b]) / floor1[b];
+      });
+      if (over.size() > static_cast<std::size_t>(listed)) over.resize(static_cast<std::size_t>(listed));
       for (int d : over)
         std::printf("    dof %d: |g| %.3g = %.2f x Newton's floor, %.2f x the measured noise\n", d, std::abs(g[d]),
                     std::abs(g[d]) / (factor * floor1[d]), noise[d] > 0.0 ? std::abs(g[d]) / noise[d] : INFINITY);

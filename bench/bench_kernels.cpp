@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +20,7 @@
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/newton.hpp"
 #include "solve/cholmod_wrap.hpp"
+#include "snapshot_list.hpp"
 
 namespace {
 
@@ -188,10 +188,7 @@ int main(int argc, char** argv) {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
-    std::stringstream list(snapshots);
-    for (std::string item; std::getline(list, item, ',');) {
-      int k = std::stoi(item);
-      if (k < 0) k += count;
+    for (const int k : oedo::bench::parse_snapshot_list(snapshots, count)) {
       const oedo::State state = oedo::read_snapshot(from, k);
       const double p = oedo::read_snapshot_attributes(from, k).at("pressure");
       for (const std::string& r : relax)

@@ -7,13 +7,13 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <ctime>
-#include <sstream>
 
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/blas_library.hpp"
+#include "snapshot_list.hpp"
 
 namespace {
 
@@ -50,11 +50,8 @@ int main(int argc, char** argv) {
     std::printf("# blas: %s\n", oedo::blas_library().c_str());
     std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
                 "not_pd", "anal", "evals", "cpu[s]", "outcome");
-    std::stringstream list(snapshots);
-    for (std::string item; std::getline(list, item, ',');) {
-      const int k = std::stoi(item);
-      if (k < 0 || k + 1 >= count)
-        throw std::runtime_error("--snapshots: " + item + " is not in [0, " + std::to_string(count - 2) + "]");
+    // Each start needs the next snapshot's pressure, so the last snapshot cannot start.
+    for (const int k : oedo::bench::parse_snapshot_list(snapshots, count - 1)) {
       oedo::State state = oedo::read_snapshot(from, k);
       const double p = oedo::read_snapshot_attributes(from, k + 1).at("pressure");
       const oedo::DofMap dofs = oedo::DofMap::build(state, model);

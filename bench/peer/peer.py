@@ -415,7 +415,7 @@ def main() -> int:
     meta = {
         "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
         "command": " ".join(shlex.quote(a) for a in [f"OEDO={oedo}", "bench/peer/run_peer.sh", *sys.argv[1:]]),
-        "oedo": oedo, "oedo_version": version_of([oedo, "--version"]).strip() or "unknown",
+        "oedo": oedo, "oedo_version": "; ".join(line for line in version_of([oedo, "--version"]).splitlines() if line) or "unknown",
         "lmp": lmp, "lmp_version": (m.group(1).strip() if m else "unknown") + (f", Debian package lammps {dpkg}" if dpkg else ""),
         "machine": f"{platform.node()} {platform.machine()}, {os.cpu_count()} cores",
         "load": " ".join(f"{x:.2f}" for x in os.getloadavg()), "seed": args.seed, "timeout": args.timeout,

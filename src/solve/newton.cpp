@@ -181,6 +181,9 @@ class Solver {
   /// The largest ratio, over dofs, of a residual to tolerance plus its round-off floor (newton.hpp):
   /// <= 1 when the state is as converged as double precision allows. Sets res_.floor and res_.floor_ratio.
   double roundoff_floor_ratio();
+  /// At a stall: measures the rounding of the gradient (NewtonOptions::noise_shifts), once; true if
+  /// it now enters the floor.
+  bool measure_floor();
   /// max over dofs of |relative residual| / (tolerance + round-off floor) at s (ev with its Hessian).
   double floor_ratio(const State& s, const Evaluation& ev, double* largest_floor = nullptr) const;
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
@@ -222,6 +225,8 @@ class Solver {
   State trial_;  ///< the trial configuration (same pins and bonds as state_)
   Evaluation ev_;
   Residual res_;
+  Eigen::VectorXd measured_floor_;  ///< noise_factor times the measured rounding, once measured
+  bool floor_measured_ = false;
   double mu_ = 0.0, radius_ = 0.0;
   int iterations_ = 0, evaluations_ = 0;
   double t0_ = cpu_seconds();
@@ -595,7 +600,8 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
 }
 
 double Solver::floor_ratio(const State& s, const Evaluation& ev, double* largest_floor) const {
-  const Eigen::VectorXd floor = detail::roundoff_floor(s, dofs_, ev, model_, enthalpy_.pressure(), opt_.floor_factor);
+  Eigen::VectorXd floor = detail::roundoff_floor(s, dofs_, ev, model_, enthalpy_.pressure(), opt_.floor_factor);
+  if (measured_floor_.size() == n_) floor = floor.cwiseMax(measured_floor_);
   const ResidualScales scales = residual_scales(s, model_, enthalpy_.pressure());
   const Eigen::VectorXd relative = relative_gradient(ev.gradient, dofs_, scales).cwiseAbs();
   if (largest_floor) *largest_floor = n_ > 0 ? floor.maxCoeff() : 0.0;
@@ -605,6 +611,16 @@ double Solver::floor_ratio(const State& s, const Evaluation& ev, double* largest
 double Solver::roundoff_floor_ratio() {
   res_.floor_ratio = floor_ratio(state_, ev_, &res_.floor);
   return res_.floor_ratio;
+}
+
+bool Solver::measure_floor() {
+  if (opt_.noise_shifts == 0 || floor_measured_) return false;
+  floor_measured_ = true;
+  Eigen::VectorXd noise = detail::measured_gradient_noise(state_, dofs_, ev_, enthalpy_, opt_.noise_shifts);
+  evaluations_ += opt_.noise_shifts;
+  if (noise.size() != n_) return false;
+  measured_floor_ = opt_.noise_factor * noise;
+  return true;
 }
 
 MinimizeSummary Solver::run() {
@@ -637,12 +653,20 @@ MinimizeSummary Solver::run() {
       if (!o.done) continue;
       if (o.termination != Termination::stalled)
         return finish(o.termination, o.message, o.termination != Termination::failure);
-      const double ratio = roundoff_floor_ratio();
+      double ratio = roundoff_floor_ratio();
+      if (ratio > 1.0 && measure_floor()) {
+        ratio = roundoff_floor_ratio();
+        if (ratio > 1.0 && iterations_ < opt_.max_iterations) {
+          // Some residual stands above its measured rounding: go on, now judging steps by it.
+          radius_ = opt_.max_step;
+          continue;
+        }
+      }
       at_floor = ratio <= 1.0;
       if (!at_floor)
         return finish(o.termination,
-                      fmt::format("{}; the largest residual is {:.3g} times tolerance plus its round-off floor",
-                                  o.message, ratio),
+                      fmt::format("{}; the largest residual is {:.3g} times tolerance plus its round-off floor{}",
+                                  o.message, ratio, floor_measured_ ? " (estimated or measured)" : ""),
                       true);
     }
     if (res_.relative <= opt_.tolerance || at_floor) {
@@ -660,9 +684,11 @@ MinimizeSummary Solver::run() {
       if (at_floor)
         return finish(Termination::converged,
                       fmt::format("converged to the round-off floor: relative residual {:.3g} > tolerance {:.3g}, "
-                                  "but within the {:.3g} that double precision resolves at this load, after {} "
+                                  "but within the {:.3g} that double precision resolves at this load{}, after {} "
                                   "iterations",
-                                  res_.relative, opt_.tolerance, res_.floor, iterations_),
+                                  res_.relative, opt_.tolerance, res_.floor,
+                                  measured_floor_.size() == n_ ? " (with the rounding measured by rigid shifts)" : "",
+                                  iterations_),
                       true);
       return finish(Termination::converged,
                     fmt::format("converged: relative residual {:.3g} <= {:.3g} after {} iterations", res_.relative,

@@ -35,6 +35,8 @@ bool NewtonOptions::is_valid(std::string* message) const {
   if (max_saddle_escapes < 0) return fail("max_saddle_escapes", max_saddle_escapes, ">= 0");
   if (!positive(escape_step)) return fail("escape_step", escape_step, "> 0");
   if (!(floor_factor >= 0.0 && floor_factor <= 1e6)) return fail("floor_factor", floor_factor, "in [0, 1e6]");
+  if (noise_shifts < 0 || noise_shifts > 100) return fail("noise_shifts", noise_shifts, "in [0, 100]");
+  if (!(noise_factor >= 1.0 && noise_factor <= 1e3)) return fail("noise_factor", noise_factor, "in [1, 1e3]");
   return true;
 }
 

@@ -72,4 +72,29 @@ Eigen::VectorXd roundoff_floor(const State& state, const DofMap& dofs, const Eva
          length.cwiseProduct(stiffness).cwiseProduct(inverse_scale);
 }
 
+Eigen::VectorXd measured_gradient_noise(const State& state, const DofMap& dofs, const Evaluation& ev,
+                                        const Enthalpy& enthalpy, int shifts) {
+  if (!(state.box.length.x() > 0.0 && state.box.length.y() > 0.0)) return {};
+  const Model& model = enthalpy.model();
+  const ResidualScales scales = residual_scales(state, model, enthalpy.pressure());
+  const Eigen::VectorXd g = relative_gradient(ev.gradient, dofs, scales);
+  Eigen::VectorXd noise = Eigen::VectorXd::Zero(dofs.size);
+  State shifted = state;
+  for (int s = 0; s < shifts; ++s) {
+    // Irregular fractions in [-1/2, 1/2): golden, silver and plastic ratio sequences, no two
+    // shifts alike. The walls move with the spheres: then z is shifted too, exactly invariant as well
+    // (the load terms see only differences of heights, or forces that sum to zero).
+    const double fx = std::fmod(0.3711 + 0.6180339887 * s, 1.0) - 0.5;
+    const double fy = std::fmod(0.137 + 0.4142135624 * s, 1.0) - 0.5;
+    const double fz = std::fmod(0.529 + 0.7548776662 * s, 1.0) - 0.5;
+    const Eigen::Vector3d shift = 2.0 * model.a * Eigen::Vector3d(fx, fy, fz);
+    for (int i = 0; i < state.size(); ++i) shifted.position[i] = state.position[i] + shift;
+    shifted.walls.bottom = state.walls.bottom + shift.z();
+    shifted.walls.top = state.walls.top + shift.z();
+    const Evaluation e = enthalpy.evaluate(shifted, dofs, Need::gradient);
+    noise = noise.cwiseMax((relative_gradient(e.gradient, dofs, scales) - g).cwiseAbs());
+  }
+  return noise;
+}
+
 }  // namespace oedo::detail

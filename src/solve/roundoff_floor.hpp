@@ -19,4 +19,15 @@ namespace oedo::detail {
 Eigen::VectorXd roundoff_floor(const State& state, const DofMap& dofs, const Evaluation& ev, const Model& model,
                                double pressure, double floor_factor);
 
+/// Per dof, on the same scale: the rounding of the gradient measured at `state`, the largest change
+/// of ev's relative gradient under `shifts` rigid shifts of every sphere and wall by under half a
+/// diameter each way along each axis. A scene periodic in x and y is exactly invariant under them,
+/// so the changes are rounding alone: the coordinates round differently but keep their magnitude.
+/// Sideways dofs measured up to 42 times the factor-1 estimate above on E_d/E_o = 1e4 sediments
+/// (bench_gradient_noise). The rounding of orientations, which no shift changes, is sampled only
+/// through its coupling, so this is a lower bound for rotations. Empty when the box is not periodic
+/// sideways.
+Eigen::VectorXd measured_gradient_noise(const State& state, const DofMap& dofs, const Evaluation& ev,
+                                        const Enthalpy& enthalpy, int shifts);
+
 }  // namespace oedo::detail

@@ -21,8 +21,11 @@ limit table also has the paper's column height (sphere extent, slab loading) and
 half), and the bulk with the spheres shrunk to the closest approach 2a - a/10 (no overlap left).
 
 Writes fig10_phi_star.png, fig11_form.png and prints the tables (structure.py puts them into
-structure.md). Run: /usr/bin/python3 studies/compaction/phi_star.py
+structure.md). The per-step measures of every case are kept in phi_star_series.csv (committed):
+out/ is not, and a case whose file is gone keeps its committed series there, so a rerun on a new
+machine redraws every case. Run: /usr/bin/python3 studies/compaction/phi_star.py
 """
+import csv
 import os
 import warnings
 
@@ -45,6 +48,10 @@ VARIANTS = {"nominal": "nominal (oedo /steps)", "union": "union (lenses, piston 
             "bulk": "bulk middle half", "bulk_union": "bulk middle half, union"}
 
 
+SERIES_CSV = os.path.join(HERE, "phi_star_series.csv")
+SERIES_KEYS = ("pressure",) + tuple(VARIANTS) + ("mean_overlap", "frac_at_limit")
+
+
 def case_series(name):
     """Per step snapshot (index >= 1): pressure and every measure of volume.measures."""
     snaps = read_snapshots(name)[1:]
@@ -53,7 +60,32 @@ def case_series(name):
     # The snapshot phi attribute is oedo's nominal phi: a consistency check of measures().
     phi_attr = np.array([s["phi"] for s in snaps])
     assert np.allclose(out["nominal"], phi_attr, rtol=1e-9), name
-    return out
+    return {k: out[k] for k in SERIES_KEYS}
+
+
+def committed_series():
+    """The series of phi_star_series.csv, by case (empty if there is none)."""
+    if not os.path.exists(SERIES_CSV):
+        return {}
+    rows = {}
+    with open(SERIES_CSV, newline="") as f:
+        for row in csv.DictReader(f):
+            rows.setdefault(row["case"], []).append(row)
+    return {name: {k: np.array([float(r[k]) for r in rs]) for k in SERIES_KEYS} for name, rs in rows.items()}
+
+
+def write_series(series):
+    with open(SERIES_CSV, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(("case",) + SERIES_KEYS)
+        for name in sorted(series):
+            d = series[name]
+            for i in range(len(d["pressure"])):
+                w.writerow((name,) + tuple(repr(float(d[k][i])) for k in SERIES_KEYS))
+
+
+def wanted(name):
+    return name.startswith(CASE_PREFIXES) and name not in CHECK_CASES
 
 
 def fit_approach(p, phi, p_lo):
@@ -229,19 +261,24 @@ def fig11(series, fits):
 
 
 def main():
-    names = [n for n in complete_cases() if n.startswith(CASE_PREFIXES) and n not in CHECK_CASES]
-    series = {}
-    for n in names:
+    series = {n: d for n, d in committed_series().items() if wanted(n)}
+    from_files = [n for n in complete_cases() if wanted(n)]
+    for n in from_files:
         series[n] = case_series(n)
+    write_series(series)
+    series = {n: series[n] for n in sorted(series)}
+    names = list(series)
+    print("from out/:", ", ".join(from_files) or "none", "; from phi_star_series.csv:",
+          ", ".join(n for n in names if n not in from_files) or "none")
     if not series:
         print("no complete case")
-        return ""
+        return "", []
     text, fits = tables(series)
     fig10(series)
     fig11(series, fits)
     print("cases:", ", ".join(names))
     print(text)
-    return text
+    return text, names
 
 
 if __name__ == "__main__":

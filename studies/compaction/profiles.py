@@ -205,11 +205,16 @@ def fig_projections(name):
 
 
 def main(projection_case=PROJECTION_CASE):
+    """The tables as markdown, or None when a profile case has no complete file in out/ (a table
+    of some of them would read as the whole)."""
     done = complete_cases()
     cases = [c for c in PROFILE_CASES if c in done]
     missing = [c for c in PROFILE_CASES if c not in done]
     if missing:
-        print("skipped (no .done):", ", ".join(missing))
+        print("profiles: no complete file for", ", ".join(missing), "; tables and fig6_profiles.png left as they are")
+        if projection_case in done:
+            fig_projections(projection_case)
+        return None
     text, rows = boundary_table(cases)
     if cases:
         fig_profiles(cases, rows)

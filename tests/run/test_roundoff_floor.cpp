@@ -51,9 +51,37 @@ TEST(RoundoffFloor, TinyLoadEndsConvergedAtTheFloorAndSaysSo) {
 
 TEST(RoundoffFloor, WithoutTheFloorTheSameSolveStalls) {
   Problem pr = problem(kSmallSediment, 1e-5);
-  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(0.0));
+  NewtonOptions o = options(0.0);
+  o.noise_shifts = 0;
+  const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
   EXPECT_EQ(r.termination, Termination::stalled) << r.message;
   EXPECT_FALSE(r.certified);
+}
+
+// An estimate that is short (factor 4 instead of 32, as the default is short on some dofs of the
+// E_d/E_o = 1e4 sediments): the same solve stalls at 1.36 times that floor, the residual that
+// rounding holds the largest, unless Newton measures the rounding at the stall, takes it into the
+// floor and ends converged there, saying so. (Factor 1 stalls at 1.04 times the floor either way:
+// below that the positions' own quantization, which the estimate stands for and shifts do not
+// sample, holds the residual.)
+TEST(RoundoffFloor, TheRoundingMeasuredAtAStallFillsInWhereTheEstimateIsShort) {
+  for (int shifts : {0, 8}) {
+    Problem pr = problem(kSmallSediment, 1e-5);
+    NewtonOptions o = options(4.0);
+    o.noise_shifts = shifts;
+    const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
+    SCOPED_TRACE(shifts ? "rounding measured" : "estimate alone");
+    EXPECT_GT(r.residual.relative, o.tolerance) << "the tolerance was reachable: the test says nothing";
+    if (shifts == 0) {
+      EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+      EXPECT_GT(r.residual.floor_ratio, 1.0) << r.message;
+    } else {
+      ASSERT_EQ(r.termination, Termination::converged) << r.message;
+      EXPECT_LE(r.residual.floor_ratio, 1.0);
+      EXPECT_NE(r.message.find("measured by rigid shifts"), std::string::npos) << r.message;
+      EXPECT_TRUE(r.certified) << r.message;
+    }
+  }
 }
 
 // The fresh column at P/P_o = 1e-10 stalls with a relative residual of 1: a soft tilt mode that the
@@ -68,6 +96,7 @@ TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
                          1e-10);
     NewtonOptions o = options(NewtonOptions{}.floor_factor);
     o.barrier_duals = duals;
+    ASSERT_GT(o.noise_shifts, 0) << "the measured rounding must not turn this stall into convergence";
     const MinimizeSummary r = minimize_newton(pr.state, pr.dofs, pr.enthalpy, o);
     SCOPED_TRACE(duals ? "with barrier duals" : "without barrier duals");
     EXPECT_EQ(r.termination, Termination::stalled) << r.message;

@@ -78,5 +78,37 @@ TEST(RoundoffFloorEstimate, APairAwayFromTheBoundaryTakesItsOwnLargerCoordinate)
   EXPECT_LT(f.x0, 0.6 * floors(m, pair_at(m, kLx - 0.5)).x0);
 }
 
+// The measured rounding (measured_gradient_noise): a rigid shift of every sphere and wall leaves a
+// laterally periodic scene's forces exactly as they were, so what it changes is rounding, many
+// orders below the forces; and it does change them (otherwise the measurement says nothing). The
+// pair here presses into the bottom piston too, so a shift that left a wall behind would change
+// the forces by the wall's stiffness times the shift.
+TEST(MeasuredGradientNoise, RigidShiftsChangeTheForcesByRoundingAlone) {
+  const Model m = Model::from_scene(Scene{});
+  State s = pair_at(m, kLx - 0.5);
+  // Coordinates with full mantissas (round ones can survive a shift exactly) and a pair axis off x.
+  s.position[0] += Eigen::Vector3d(0.0123456789, 0.1415926535, 0.2718281828);
+  s.position[1] += Eigen::Vector3d(0.0098765432, 0.1732050807, 0.2236067977);
+  s.walls.bottom = std::max(s.position[0].z(), s.position[1].z()) - m.a + 0.01;  // both press into it
+  const DofMap dofs = DofMap::build(s, m);
+  const Enthalpy enthalpy(m, 1.0 * m.P_o);
+  const Evaluation ev = enthalpy.evaluate(s, dofs, Need::gradient);
+  const Eigen::VectorXd g = relative_gradient(ev.gradient, dofs, residual_scales(s, m, enthalpy.pressure()));
+  ASSERT_GT(std::abs(g[dofs.translation[0] + 2]), 0.1) << "the sphere does not press into the piston";
+  const Eigen::VectorXd noise = detail::measured_gradient_noise(s, dofs, ev, enthalpy, 8);
+  ASSERT_EQ(noise.size(), dofs.size);
+  EXPECT_GT(noise.maxCoeff(), 0.0);
+  EXPECT_LT(noise.maxCoeff(), 1e-12 * g.cwiseAbs().maxCoeff());
+}
+
+TEST(MeasuredGradientNoise, NothingIsMeasuredWithoutSidewaysPeriodicity) {
+  const Model m = Model::from_scene(Scene{});
+  State s = pair_at(m, 4.0);
+  s.box.length = Eigen::Vector3d::Zero();
+  const DofMap dofs = DofMap::build(s, m);
+  const Enthalpy enthalpy(m, 1.0 * m.P_o);
+  EXPECT_EQ(detail::measured_gradient_noise(s, dofs, enthalpy.evaluate(s, dofs, Need::gradient), enthalpy, 8).size(), 0);
+}
+
 }  // namespace
 }  // namespace oedo
