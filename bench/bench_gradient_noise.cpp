@@ -1,9 +1,11 @@
 // How much of a stored state's residual force is rounding: the gradient at the state against the
-// gradient of the same state shifted rigidly sideways, which a laterally periodic scene leaves
-// exactly invariant, so any difference is rounding alone. Per snapshot it prints the measured noise
-// against Newton's round-off floor at factor 1 (src/solve/roundoff_floor.hpp; Newton uses 32 times
-// it), and every dof whose residual exceeds Newton's floor, with its residual over the measured
-// noise: about 1 or below means the residual is rounding, well above 1 that it is not.
+// gradient of the same state shifted rigidly, spheres and walls together (measured_gradient_noise,
+// the measurement Newton makes at a stall), which a laterally periodic scene leaves exactly
+// invariant, so any difference is rounding alone. Per snapshot it prints the measured noise against
+// Newton's round-off floor estimate at factor 1 (src/solve/roundoff_floor.hpp; Newton uses 32 times
+// it), its worst ratio per kind of dof, and the dofs whose residual exceeds that floor, with their
+// residual over the measured noise: about 1 or below means the residual is rounding, well above 1
+// that it is not.
 //   bench_gradient_noise --from run.h5 --snapshots 1,20,-1
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
   int shifts = 6, listed = 20;
   app.add_option("--from", from, "an oedo run output (a laterally periodic scene)")->required();
   app.add_option("--snapshots", snapshots, "comma-separated snapshot indices, -1 = last")->capture_default_str();
-  app.add_option("--shifts", shifts, "rigid lateral shifts measured (the noise is their largest difference)")
+  app.add_option("--shifts", shifts, "rigid shifts measured (the noise is their largest difference)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   app.add_option("--list", listed, "dofs over Newton's floor listed per snapshot, the worst first")

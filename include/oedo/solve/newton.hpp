@@ -4,9 +4,9 @@
 // that every residual component is within what double precision resolves (the round-off floor:
 // |g_d| <= tolerance * scale_d + floor_factor * eps * L_d * sum over terms of |H_dd|, L_d = 2a + the
 // largest |x| along d's axis among the sphere (or wall) and everything it interacts with, for
-// positions and walls, (2a + the largest |x| on any axis among the same) / a for rotations, 1 for
-// the box strain (src/solve/roundoff_floor.hpp), or noise_factor times the rounding measured at a
-// stall, where that is larger (NewtonOptions::noise_shifts); at
+// positions and walls, 2 for rotations, 1 for the box strain (src/solve/roundoff_floor.hpp), or
+// noise_factor times the rounding measured at a stall, where that is larger
+// (NewtonOptions::noise_shifts); at
 // small loads it lies above tolerance * pi a^2 P, and such a stop says so in its message).
 // Certified means, in addition, that the final Hessian (exact zero modes aside) has no eigenvalue
 // below -certify_shift on the Jacobi scale.
@@ -113,15 +113,16 @@ struct NewtonOptions {
   /// coordinate alone, on spheres near x = 0 bonded across the periodic boundary; with the
   /// partners' coordinates, 13.6 times.
   double floor_factor = 32.0;
-  /// The estimate is short on some dofs: bench_gradient_noise measured lateral rounding up to 42
-  /// times the factor-1 floor on E_d/E_o = 1e4 sediments. There a dof whose residual is rounding
-  /// can hold the largest floor-relative residual, which then moves at random from trial to trial,
-  /// so no step is seen to help the dofs that are not converged and the trust region collapses.
-  /// So at such a stall Newton measures the rounding (measured_gradient_noise: this many rigid
-  /// sideways shifts; 0 = never), once per minimization, takes as each dof's floor the larger of
-  /// the estimate and noise_factor times the measured rounding, and goes on from a full trust
-  /// radius if a residual is still above it. Residuals of converged dofs at such states measured
-  /// 1.1-2.7 times their rounding (8 shifts); those that stalled, 11 times and more.
+  /// The estimate is short on some dofs: bench_gradient_noise measured lateral rounding up to 149
+  /// times the factor-1 floor on E_d/E_o = 1e4 sediments (a tall column, whose z rounding reaches
+  /// x and y through diagonal bonds). There a dof whose residual is rounding can hold the largest
+  /// floor-relative residual, which then moves at random from trial to trial, so no step is seen
+  /// to help the dofs that are not converged and the trust region collapses. So at such a stall
+  /// Newton measures the rounding (measured_gradient_noise: this many rigid shifts of spheres and
+  /// walls; 0 = never), once per minimization, takes as each dof's floor the larger of the
+  /// estimate and noise_factor times the measured rounding, and goes on from a full trust radius
+  /// if a residual is still above it. On those states the dofs above the estimated floor measured
+  /// 0.4-2.7 times their rounding (8 shifts), except two, 302 and 1764 times: not converged.
   int noise_shifts = 8;
   double noise_factor = 4.0;
 
