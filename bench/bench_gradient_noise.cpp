@@ -70,7 +70,10 @@ int main(int argc, char** argv) {
     const oedo::Model model = oedo::Model::from_scene(scene);
     const double factor = oedo::NewtonOptions{}.floor_factor;
     const int count = oedo::snapshot_count(from);
-    const std::string worst_label = "max |g|/(" + std::to_string(static_cast<int>(factor)) + "fl1)";
+    // Newton's own test: a residual counts against tolerance plus the floor (dofs nothing resists
+    // have a floor near zero and a residual near zero, both far below the tolerance).
+    const double tolerance = scene.solver.tolerance;
+    const std::string worst_label = "max |g|/(tol+" + std::to_string(static_cast<int>(factor)) + "fl1)";
     std::printf("%-9s %10s %6s %12s %12s %12s %12s %12s", "snapshot", "P/P_o", "dofs", "max|g|", "max noise",
                 "noise/fl1 50%", "noise/fl1 99%", "noise/fl1 max");
     for (const char* name : kind_name) std::printf(" %9s", (std::string("max ") + name).c_str());
@@ -96,8 +99,8 @@ int main(int argc, char** argv) {
         if (floor1[d] <= 0.0) continue;
         ratio.push_back(noise[d] / floor1[d]);
         if (kind[d] >= 0) worst_of_kind[kind[d]] = std::max(worst_of_kind[kind[d]], ratio.back());
-        worst = std::max(worst, std::abs(g[d]) / (factor * floor1[d]));
-        if (std::abs(g[d]) > factor * floor1[d]) over.push_back(d);
+        worst = std::max(worst, std::abs(g[d]) / (tolerance + factor * floor1[d]));
+        if (std::abs(g[d]) > tolerance + factor * floor1[d]) over.push_back(d);
       }
       std::printf("%-9d %10.4g %6d %12.3g %12.3g %12.3g %12.3g %12.3g", k, p, dofs.size, g.cwiseAbs().maxCoeff(),
                   noise.maxCoeff(), quantile(ratio, 0.5), quantile(ratio, 0.99),
@@ -105,12 +108,13 @@ int main(int argc, char** argv) {
       for (const double w : worst_of_kind) std::printf(" %9.3g", w);
       std::printf(" %12.3g %8zu\n", worst, over.size());
       std::sort(over.begin(), over.end(), [&](int a, int b) {
-        return std::abs(g[a]) / floor1[a] > std::abs(g[b]) / floor1[b];
+        return std::abs(g[a]) / (tolerance + factor * floor1[a]) > std::abs(g[b]) / (tolerance + factor * floor1[b]);
       });
       if (over.size() > static_cast<std::size_t>(listed)) over.resize(static_cast<std::size_t>(listed));
       for (int d : over)
-        std::printf("    dof %d: |g| %.3g = %.2f x Newton's floor, %.2f x the measured noise\n", d, std::abs(g[d]),
-                    std::abs(g[d]) / (factor * floor1[d]), noise[d] > 0.0 ? std::abs(g[d]) / noise[d] : INFINITY);
+        std::printf("    dof %d: |g| %.3g = %.2f x tolerance plus Newton's floor, %.2f x the measured noise\n", d,
+                    std::abs(g[d]), std::abs(g[d]) / (tolerance + factor * floor1[d]),
+                    noise[d] > 0.0 ? std::abs(g[d]) / noise[d] : INFINITY);
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {
