@@ -238,14 +238,18 @@ def fig10(series):
 def fig11(series, fits):
     fig, axes = plt.subplots(1, 3, figsize=(15, 5))
     panels = [("nominal", None, f"phi* = {PAPER_PHI_STAR} (paper), oedo nominal phi: only phi < phi*"),
-              ("nominal", "a100", "phi* of each case (approach fit, P >= 100), nominal phi"),
-              ("union", "a100", "phi* of each case (approach fit, P >= 100), overlap-corrected phi")]
+              ("nominal", "a100", "phi* of each case (approach fit, P >= 100), nominal phi; runs without a limit left out"),
+              ("union", "a100", "phi* of each case (approach fit, P >= 100), overlap-corrected phi; the same")]
     for ax, (v, key, title) in zip(axes, panels):
-        for name, d in series.items():
+        for i, (name, d) in enumerate(series.items()):
             s = PAPER_PHI_STAR if key is None else fits[(name, v)][key]["phi_star"]
+            if key is not None and not s < 1.0:  # the fit found no limit (the run still compacts)
+                continue
             gap = s - d[v]
             ok = gap > 0
-            ax.loglog(gap[ok], d["pressure"][ok] / d[v][ok] ** 1.7, "o-", ms=2.5, lw=0.8, label=name)
+            # One colour per case in every panel, though some panels leave cases out.
+            ax.loglog(gap[ok], d["pressure"][ok] / d[v][ok] ** 1.7, "o-", ms=2.5, lw=0.8, label=name,
+                      color=f"C{i % 10}", marker="os^"[i // 10 % 3])
         x0 = np.array([1e-4, 1e-1]) if key else np.array([1e-2, 0.5])
         for slope, style in ((-0.5, "k--"), (-1.0, "k:")):
             ax.loglog(x0, 30 * (x0 / x0[-1]) ** slope, style, lw=1, label=f"slope {slope:g}")
