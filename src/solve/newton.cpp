@@ -184,6 +184,8 @@ class Solver {
   /// At a stall: measures the rounding of the gradient (NewtonOptions::noise_shifts), once; true if
   /// it now enters the floor.
   bool measure_floor();
+  /// The measurement happened and entered the floor (a scene periodic sideways).
+  bool has_measured_floor() const { return measured_floor_.size() == n_; }
   /// max over dofs of |relative residual| / (tolerance + round-off floor) at s (ev with its Hessian).
   double floor_ratio(const State& s, const Evaluation& ev, double* largest_floor = nullptr) const;
   Outcome try_direction(const System& sys, const Eigen::VectorXd& p, Trial& out);
@@ -601,7 +603,7 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
 
 double Solver::floor_ratio(const State& s, const Evaluation& ev, double* largest_floor) const {
   Eigen::VectorXd floor = detail::roundoff_floor(s, dofs_, ev, model_, enthalpy_.pressure(), opt_.floor_factor);
-  if (measured_floor_.size() == n_) floor = floor.cwiseMax(measured_floor_);
+  if (has_measured_floor()) floor = floor.cwiseMax(measured_floor_);
   const ResidualScales scales = residual_scales(s, model_, enthalpy_.pressure());
   const Eigen::VectorXd relative = relative_gradient(ev.gradient, dofs_, scales).cwiseAbs();
   if (largest_floor) *largest_floor = n_ > 0 ? floor.maxCoeff() : 0.0;
@@ -666,7 +668,7 @@ MinimizeSummary Solver::run() {
       if (!at_floor)
         return finish(o.termination,
                       fmt::format("{}; the largest residual is {:.3g} times tolerance plus its round-off floor{}",
-                                  o.message, ratio, floor_measured_ ? " (estimated or measured)" : ""),
+                                  o.message, ratio, has_measured_floor() ? " (estimated or measured)" : ""),
                       true);
     }
     if (res_.relative <= opt_.tolerance || at_floor) {
@@ -687,7 +689,7 @@ MinimizeSummary Solver::run() {
                                   "but within the {:.3g} that double precision resolves at this load{}, after {} "
                                   "iterations",
                                   res_.relative, opt_.tolerance, res_.floor,
-                                  measured_floor_.size() == n_ ? " (with the rounding measured by rigid shifts)" : "",
+                                  has_measured_floor() ? " (with the rounding measured by rigid shifts)" : "",
                                   iterations_),
                       true);
       return finish(Termination::converged,

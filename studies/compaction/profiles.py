@@ -208,20 +208,16 @@ def main(projection_case=PROJECTION_CASE):
     """The tables as markdown, or None when a profile case has no complete file in out/ (a table
     of some of them would read as the whole)."""
     done = complete_cases()
-    cases = [c for c in PROFILE_CASES if c in done]
-    missing = [c for c in PROFILE_CASES if c not in done]
-    if missing:
-        print("profiles: no complete file for", ", ".join(missing), "; tables and fig6_profiles.png left as they are")
-        if projection_case in done:
-            fig_projections(projection_case)
-        return None
-    text, rows = boundary_table(cases)
-    if cases:
-        fig_profiles(cases, rows)
     if projection_case in done:
         fig_projections(projection_case)
     else:
         print("no projections:", projection_case, "is not complete")
+    missing = [c for c in PROFILE_CASES if c not in done]
+    if missing:
+        print("profiles: no complete file for", ", ".join(missing), "; tables and fig6_profiles.png left as they are")
+        return None
+    text, rows = boundary_table(PROFILE_CASES)
+    fig_profiles(PROFILE_CASES, rows)
     print(text)
     return text
 
