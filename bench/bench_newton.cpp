@@ -1,8 +1,10 @@
 // Benchmark of the Newton solver itself on real configurations: from each chosen snapshot of an
 // `oedo run` output, one minimization (one bond pass) at the run's next pressure, as a compaction
-// step starts. Prints the solver's counters (iterations, factorizations and how many were not
-// positive definite, symbolic analyses, evaluations) and the CPU time, so that a change to the
-// solver can be compared on identical starts, side by side with the binary before it.
+// step starts (or, with --own-pressure, at the snapshot's own pressure: a stalled step's stored
+// state then shows the stall again). Prints the solver's counters (iterations, factorizations and
+// how many were not positive definite, symbolic analyses, evaluations, undamped retries) and the
+// CPU time, so that a change to the solver can be compared on identical starts, side by side with
+// the binary before it.
 //   bench_newton --from compaction.h5 --snapshots 0,12,20,30,38,44
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -42,18 +44,26 @@ int main(int argc, char** argv) {
   app.add_option("--pattern-margin", pattern_margin, "NewtonOptions::pattern_margin")->capture_default_str();
   bool barrier_duals = defaults.barrier_duals;
   app.add_option("--barrier-duals", barrier_duals, "NewtonOptions::barrier_duals")->capture_default_str();
+  bool undamped_retry = defaults.undamped_retry;
+  app.add_option("--undamped-retry", undamped_retry, "NewtonOptions::undamped_retry")->capture_default_str();
+  bool own_pressure = false;
+  app.add_flag("--own-pressure", own_pressure,
+               "minimize each snapshot at its own pressure instead of the next one (a stalled step's stored state "
+               "repeats its stall); the last snapshot is then allowed");
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
     std::printf("# blas: %s\n", oedo::blas_library().c_str());
-    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
-                "not_pd", "anal", "evals", "cpu[s]", "outcome");
-    // Each start needs the next snapshot's pressure, so the last snapshot cannot start.
-    for (const int k : oedo::bench::parse_snapshot_list(snapshots, count - 1)) {
+    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
+                "not_pd", "anal", "evals", "undamp", "cpu[s]", "outcome");
+    // Each start needs the next snapshot's pressure, so the last snapshot cannot start, unless it
+    // keeps its own.
+    const int next = own_pressure ? 0 : 1;
+    for (const int k : oedo::bench::parse_snapshot_list(snapshots, count - next)) {
       oedo::State state = oedo::read_snapshot(from, k);
-      const double p = oedo::read_snapshot_attributes(from, k + 1).at("pressure");
+      const double p = oedo::read_snapshot_attributes(from, k + next).at("pressure");
       const oedo::DofMap dofs = oedo::DofMap::build(state, model);
       const oedo::Enthalpy enthalpy(model, p * model.P_o, scene.solver.threads);
       oedo::NewtonOptions options;
@@ -63,12 +73,14 @@ int main(int argc, char** argv) {
       options.max_step = max_step;
       options.pattern_margin = pattern_margin;
       options.barrier_duals = barrier_duals;
+      options.undamped_retry = undamped_retry;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
       const double cpu = cpu_seconds() - t0;
-      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %9.3f  %s\n", k, p, dofs.size, s.iterations,
-                  stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations, cpu,
+      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %9.3f  %s\n", k, p, dofs.size, s.iterations,
+                  stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations,
+                  stats.undamped_retries, cpu,
                   s.message.substr(0, s.message.find(';')).c_str());
       std::fflush(stdout);
     }

@@ -172,7 +172,7 @@ class Solver {
     Eigen::VectorXd len, diag, rhs;
   };
   struct Trial {
-    bool ok = false, feasible = false;
+    bool ok = false, feasible = false, unresolved = false;
     double t = 1.0, rho = 1.0;
     Evaluation ev;
   };
@@ -319,7 +319,7 @@ Solver::Outcome Solver::newton_step() {
   // Below this a step cannot move a coordinate by more than a few ulps.
   double coordinate = 1.0;
   for (const auto& x : state_.position) coordinate = std::max(coordinate, x.cwiseAbs().maxCoeff());
-  bool tried_other_side = false;
+  bool tried_other_side = false, tried_undamped = false;
   // A cut Newton step is accepted at most iterations; once one is refused, the radius shrinks
   // and only a shift fitted to it bends the step towards the gradient (a floppy column twists
   // along the cut step's direction at every radius, and the radius collapses).
@@ -381,6 +381,15 @@ Solver::Outcome Solver::newton_step() {
       }
     }
     if (trial.ok) return take(std::move(trial), length, p);
+    // A damped step the enthalpy cannot judge: try the undamped one before shrinking the radius to a
+    // quarter of this one (NewtonOptions::undamped_retry).
+    if (opt_.undamped_retry && !trial.ok && trial.unresolved && !tried_undamped && !fit_radius && trial.t == 1.0 &&
+        length < 0.5 * radius_ && mu_ > opt_.min_shift) {
+      tried_undamped = true;
+      ++statistics.undamped_retries;
+      mu_ = opt_.min_shift;
+      continue;
+    }
     radius_ = 0.25 * std::min(radius_, trial.t * length);
     fit_radius = true;
   }
@@ -423,6 +432,7 @@ Solver::Outcome Solver::try_direction(const System& sys, const Eigen::VectorXd& 
     out.ok = actual >= -noise && (residual(trial_, out.ev).relative < res_.relative ||
                                   floor_ratio(trial_, out.ev) < floor_ratio(state_, ev_));
     out.rho = out.ok ? 1.0 : 0.0;
+    out.unresolved = true;
     break;
   }
   return {};

@@ -1,6 +1,8 @@
 // At small loads the requested relative tolerance (of pi a^2 P) asks for forces below what double
 // precision resolves. Newton then stops at the round-off floor and must call that converged only
 // when every residual is within the floor, saying so; a stall far above the floor stays a stall.
+// Below the enthalpy's round-off Newton judges steps by the residual, and a damped step that moves
+// the residual by less than its rounding must not shrink the trust region to nothing.
 #include <gtest/gtest.h>
 
 #include "oedo/build/initial_state.hpp"
@@ -102,6 +104,47 @@ TEST(RoundoffFloor, AStallFarAboveTheFloorStaysAStall) {
     EXPECT_EQ(r.termination, Termination::stalled) << r.message;
     EXPECT_GT(r.residual.floor_ratio, 10.0) << r.message;
     EXPECT_FALSE(r.certified) << r.message;
+  }
+}
+
+// The N = 512 sediment at P/P_o = 6310 stalled at 25.8 times its floor: its residual lay along a
+// mode soft against the initial shift's damping, the damped step (3.5e-8 long) left it where it was,
+// below what the enthalpy resolves, and the radius shrank to a quarter of that step, again and
+// again (bench/README.md). A shift of 1e10 stands in for that mode here: an equilibrium of 64
+// spheres at P/P_o = 100 with its stiffest sphere moved 1e-10 sideways, whose damped step changes
+// nothing. Without the undamped retry the solve stalls far above the floor (1720 times); with it,
+// one Newton step converges.
+TEST(UnresolvedSteps, ADampedStepTheEnthalpyCannotJudgeIsRetriedUndampedBeforeTheRadiusShrinks) {
+  Problem pr = problem(kSmallSediment, 100.0);
+  ASSERT_EQ(minimize_newton(pr.state, pr.dofs, pr.enthalpy, options(NewtonOptions{}.floor_factor)).termination,
+            Termination::converged);
+  const Evaluation ev = pr.enthalpy.evaluate(pr.state, pr.dofs, Need::hessian);
+  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(pr.dofs.size);
+  for (const auto& t : ev.triplets)
+    if (t.row() == t.col()) diagonal[t.row()] += t.value();
+  int stiffest = 0;
+  for (int i = 0; i < pr.state.size(); ++i)
+    if (diagonal[pr.dofs.translation[i]] > diagonal[pr.dofs.translation[stiffest]]) stiffest = i;
+  pr.state.position[stiffest].x() += 1e-10;
+
+  for (bool retry : {false, true}) {
+    State state = pr.state;
+    NewtonOptions o = options(NewtonOptions{}.floor_factor);
+    o.initial_shift = 1e10;
+    o.undamped_retry = retry;
+    NewtonStatistics statistics;
+    const MinimizeSummary r = minimize_newton(state, pr.dofs, pr.enthalpy, o, &statistics);
+    SCOPED_TRACE(retry ? "with the undamped retry" : "without it");
+    if (!retry) {
+      EXPECT_EQ(r.termination, Termination::stalled) << r.message;
+      EXPECT_GT(r.residual.floor_ratio, 100.0) << r.message;
+    } else {
+      ASSERT_EQ(r.termination, Termination::converged) << r.message;
+      EXPECT_LE(r.residual.relative, o.tolerance) << r.message;
+      EXPECT_GE(statistics.undamped_retries, 1);
+      EXPECT_LE(r.iterations, 3) << r.message;
+      EXPECT_TRUE(r.certified) << r.message;
+    }
   }
 }
 

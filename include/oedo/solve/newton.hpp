@@ -59,6 +59,12 @@ struct NewtonOptions {
   /// and does not raise H by more than that round-off.
   double accept_ratio = 1e-4;
   double roundoff_energy = 1e-14;
+  /// Such a step, when refused, is one the shift damped and shorter than the radius: before the
+  /// radius shrinks to a quarter of it, the undamped step (mu = min_shift) is tried, once per
+  /// iteration. A residual along a mode softer than mu D is barely moved by the damped step, and
+  /// the radius would collapse below the distance that mode must go (N = 512 at P/P_o = 6310:
+  /// stalled at 25.8 times the floor, converges in 8 iterations; bench/README.md). false: off.
+  bool undamped_retry = true;
   /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
   /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
   /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
@@ -142,6 +148,7 @@ struct NewtonStatistics {
   int infeasible_trials = 0;   ///< trials past the hard limit, halved instead
   int saddle_escapes = 0;      ///< negative-curvature steps taken from converged saddles
   int other_side_steps = 0;    ///< steps accepted with the Hessian of a refused trial (a contact kink)
+  int undamped_retries = 0;    ///< refused damped steps the enthalpy could not judge, retried at min_shift
   int pinned_modes = 0;        ///< global translations pinned (3 for N >= 1)
   int near_zero_modes = -1;    ///< final Hessian eigenvalues within +-certify_shift (pinned aside)
   double final_shift = 0.0;    ///< mu at the end
