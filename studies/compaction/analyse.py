@@ -65,11 +65,22 @@ def committed_cases():
     return data, lines
 
 
+def run_files(prefix=""):
+    """out/<case>.h5 of every case no run is writing. A run in progress keeps <case>.h5.partial beside
+    its last checkpoint: that case keeps its committed rows until the run stops, so a rerun that is
+    still short of the committed one does not replace it (E_d/E_o = 0.04 costs about 12 CPU hours)."""
+    paths = sorted(glob.glob(os.path.join(OUT, prefix + "*.h5")))
+    for path in paths:
+        if os.path.exists(path + ".partial"):
+            print(f"# {os.path.basename(path)[:-3]}: a run is writing it; its committed rows are kept")
+    return [p for p in paths if not os.path.exists(p + ".partial")]
+
+
 def all_cases(prefix=""):
     """Every case: read from out/<case>.h5 where the file is there, else from the committed tables."""
     data, _ = committed_cases()
     out = {k: v for k, v in data.items() if k.startswith(prefix)}
-    for path in sorted(glob.glob(os.path.join(OUT, prefix + "*.h5"))):
+    for path in run_files(prefix):
         out[os.path.basename(path)[:-3]] = read_case(path)
     return dict(sorted(out.items()))
 
@@ -91,7 +102,7 @@ def fit_exponent(p, phi, lo, hi):
 def main():
     committed, committed_lines = committed_cases()
     fresh = {}
-    for path in sorted(glob.glob(os.path.join(OUT, "*.h5"))):
+    for path in run_files():
         name = os.path.basename(path)[:-3]
         fresh[name] = read_case(path)
         fresh[name]["complete"] = os.path.exists(os.path.join(OUT, name + ".done"))
