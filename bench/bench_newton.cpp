@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   app.add_option("--pattern-margin", pattern_margin, "NewtonOptions::pattern_margin")->capture_default_str();
   bool barrier_duals = defaults.barrier_duals;
   app.add_option("--barrier-duals", barrier_duals, "NewtonOptions::barrier_duals")->capture_default_str();
+  double initial_shift = defaults.initial_shift;
+  app.add_option("--initial-shift", initial_shift, "NewtonOptions::initial_shift")->capture_default_str();
   bool undamped_retry = defaults.undamped_retry;
   app.add_option("--undamped-retry", undamped_retry, "NewtonOptions::undamped_retry")->capture_default_str();
   bool own_pressure = false;
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
       options.pattern_margin = pattern_margin;
       options.barrier_duals = barrier_duals;
       options.undamped_retry = undamped_retry;
+      options.initial_shift = initial_shift;
       oedo::NewtonStatistics stats;
       const double t0 = cpu_seconds();
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
