@@ -49,6 +49,7 @@ struct RunOptions {
   std::string resume;
   int stop_after = 0;
   bool quiet = false;
+  bool verbose = false;
 };
 
 /// The first non-finite number of a configuration or a report row, described, or "".
@@ -137,7 +138,16 @@ void run(const RunOptions& opt) {
       std::fprintf(stderr, "\r[step %d/%zu] P/P_o = %.4g: pass %d, %d iterations, %s\033[K", k + 1,
                    pressures.size(), pressures[k], at.pass, at.iterations, where.c_str());
     };
-    StepReport report = equilibrate(state, model, pressures[k], scene.solver, terminal ? progress : ProgressCallback{});
+    // One line per bond pass: where a slow step spends its time.
+    const PassCallback log_pass = [&](const PassReport& at) {
+      if (terminal) std::fprintf(stderr, "\r\033[K");
+      const MinimizeSummary& m = at.minimization;
+      std::fprintf(stderr, "# step %d (P/P_o = %.4g) pass %d: %d iterations, %d evaluations, %.3g s CPU, bonds +%d -%d; %s\n",
+                   k, pressures[k], at.pass, m.iterations, m.evaluations, m.seconds, at.created, at.broken,
+                   m.message.c_str());
+    };
+    StepReport report = equilibrate(state, model, pressures[k], scene.solver, terminal ? progress : ProgressCallback{},
+                                    opt.verbose ? log_pass : PassCallback{});
     report.step = k;
     cpu_total += report.cpu_seconds;
     const auto row = report.columns();
@@ -188,6 +198,9 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--stop-after", opt->stop_after, "stop cleanly after this many pressure steps, as Ctrl-C does")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("-q,--quiet", opt->quiet, "no table on stdout");
+  cmd->add_flag("-v,--verbose", opt->verbose,
+                "one line per bond pass on stderr: the minimization's iterations, evaluations, CPU and outcome, and "
+                "the bonds the pass made and broke");
   cmd->callback([opt] { run(*opt); });
 }
 

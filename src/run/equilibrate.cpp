@@ -104,7 +104,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
 }  // namespace
 
 StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver,
-                       const ProgressCallback& callback) {
+                       const ProgressCallback& callback, const PassCallback& on_pass) {
   ProgressTracker progress(callback);
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = cpu_now();
@@ -136,10 +136,12 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
       r.last = minimize(state, model, pressure, solver, progress);
       r.iterations += r.last.iterations;
       if (r.last.termination == Termination::failure) {
+        if (on_pass) on_pass({r.passes, r.last, 0, 0});
         r.message = "minimization failed: " + r.last.message;
         break;
       }
       const BondPassReport pass = bond_pass(state, model);
+      if (on_pass) on_pass({r.passes, r.last, pass.created, pass.broken});
       r.created += pass.created;
       r.broken += pass.broken;
       r.dissipated += pass.dissipated / model.E_o;

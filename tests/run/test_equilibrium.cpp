@@ -285,6 +285,32 @@ TEST(ExplicitResidual, IsReportedWhateverItIs) {
               r.last.residual.relative, r.iterations);
 }
 
+TEST(PassReports, OnePerPassWhoseBondChangesAndIterationsAddUpToTheStep) {
+  for (const char* kind : {"newton", "lbfgs"}) {
+    Scene scene = small_sediment({std::string("solver.kind=") + kind});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    std::vector<PassReport> seen;
+    const StepReport r = equilibrate(s, model, 0.1, scene.solver, {}, [&](const PassReport& at) { seen.push_back(at); });
+    SCOPED_TRACE(kind);
+    ASSERT_TRUE(r.settled) << r.message;
+    ASSERT_EQ(static_cast<int>(seen.size()), r.passes);
+    ASSERT_GT(r.passes, 1) << "a single pass would not show that passes are told apart";
+    int created = 0, broken = 0, iterations = 0;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      EXPECT_EQ(seen[k].pass, static_cast<int>(k) + 1);
+      created += seen[k].created;
+      broken += seen[k].broken;
+      iterations += seen[k].minimization.iterations;
+    }
+    EXPECT_EQ(created, r.created);
+    EXPECT_EQ(broken, r.broken);
+    EXPECT_EQ(iterations, r.iterations);
+    EXPECT_EQ(seen.back().created + seen.back().broken, 0) << "the settling pass changes nothing";
+    EXPECT_EQ(seen.back().minimization.residual.relative, r.last.residual.relative);
+  }
+}
+
 TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
   for (const char* kind : {"newton", "lbfgs", "explicit"}) {
     Scene scene = small_sediment({std::string("solver.kind=") + kind});

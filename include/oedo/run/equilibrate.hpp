@@ -42,8 +42,18 @@ struct StepProgress {
 };
 using ProgressCallback = std::function<void(const StepProgress&)>;
 
-/// p in P/P_o. The state is left at the equilibrium (or wherever the solver stopped).
+/// One minimization at fixed topology and the bond pass after it, for a log of a step's passes
+/// (which pass of a slow step cost what, and how much of the network it changed).
+struct PassReport {
+  int pass = 1;
+  MinimizeSummary minimization;  ///< with Newton, its L-BFGS approach's counts included
+  int created = 0, broken = 0;   ///< by the bond pass after it (0 after a failed minimization)
+};
+using PassCallback = std::function<void(const PassReport&)>;
+
+/// p in P/P_o. The state is left at the equilibrium (or wherever the solver stopped). on_pass
+/// hears every pass of the implicit solvers (the explicit stepper has none).
 StepReport equilibrate(State& state, const Model& model, double p, const Scene::Solver& solver,
-                       const ProgressCallback& progress = {});
+                       const ProgressCallback& progress = {}, const PassCallback& on_pass = {});
 
 }  // namespace oedo
