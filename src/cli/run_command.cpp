@@ -142,7 +142,8 @@ void run(const RunOptions& opt) {
     const PassCallback log_pass = [&](const PassReport& at) {
       if (terminal) std::fprintf(stderr, "\r\033[K");
       const MinimizeSummary& m = at.minimization;
-      std::fprintf(stderr, "# step %d (P/P_o = %.4g) pass %d: %d iterations, %d evaluations, %.3g s CPU, bonds +%d -%d; %s\n",
+      std::fprintf(stderr,
+                   "# step %d (P/P_o = %.4g) pass %d: %d iterations, %d evaluations, %.3g s CPU, bonds +%d -%d; %s\n",
                    k, pressures[k], at.pass, m.iterations, m.evaluations, m.seconds, at.created, at.broken,
                    m.message.c_str());
     };

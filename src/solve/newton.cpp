@@ -172,6 +172,7 @@ class Solver {
     Eigen::VectorXd len, diag, rhs;
   };
   struct Trial {
+    /// unresolved: judged by the residual, the predicted decrease being under the enthalpy's round-off
     bool ok = false, feasible = false, unresolved = false;
     double t = 1.0, rho = 1.0;
     Evaluation ev;
@@ -383,7 +384,7 @@ Solver::Outcome Solver::newton_step() {
     if (trial.ok) return take(std::move(trial), length, p);
     // A damped step the enthalpy cannot judge: try the undamped one before shrinking the radius to a
     // quarter of this one (NewtonOptions::undamped_retry).
-    if (opt_.undamped_retry && !trial.ok && trial.unresolved && !tried_undamped && !fit_radius && trial.t == 1.0 &&
+    if (opt_.undamped_retry && trial.unresolved && !tried_undamped && !fit_radius && trial.t == 1.0 &&
         length < 0.5 * radius_ && mu_ > opt_.min_shift) {
       tried_undamped = true;
       ++statistics.undamped_retries;

@@ -291,7 +291,8 @@ TEST(PassReports, OnePerPassWhoseBondChangesAndIterationsAddUpToTheStep) {
     const Model model = Model::from_scene(scene);
     State s = build_initial_state(scene, model);
     std::vector<PassReport> seen;
-    const StepReport r = equilibrate(s, model, 0.1, scene.solver, {}, [&](const PassReport& at) { seen.push_back(at); });
+    const StepReport r =
+        equilibrate(s, model, 0.1, scene.solver, {}, [&](const PassReport& at) { seen.push_back(at); });
     SCOPED_TRACE(kind);
     ASSERT_TRUE(r.settled) << r.message;
     ASSERT_EQ(static_cast<int>(seen.size()), r.passes);
