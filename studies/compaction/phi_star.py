@@ -143,6 +143,12 @@ def fmt(v, e, digits=4):
     return f"{v:.{digits}f} ± {e:.{digits}f}"
 
 
+def last_decade_change(d, v):
+    """How much phi (definition v) changed over the last decade of P of one case's series."""
+    k10 = int(np.argmin(np.abs(np.log(d["pressure"]) - np.log(d["pressure"][-1] / 10))))
+    return d[v][-1] - d[v][k10]
+
+
 def tables(series):
     names = list(series)
     out = ["Limit values (the paper's procedure: phi at the largest pressure, here P/P_o = 10^4); in brackets "
@@ -152,11 +158,10 @@ def tables(series):
     lim = {v: [] for v in VARIANTS}
     for name in names:
         d = series[name]
-        k10 = int(np.argmin(np.abs(np.log(d["pressure"]) - np.log(d["pressure"][-1] / 10))))
         cells = []
         for v in VARIANTS:
             lim[v].append(d[v][-1])
-            cells.append(f"{d[v][-1]:.4f} ({d[v][-1] - d[v][k10]:+.4f})")
+            cells.append(f"{d[v][-1]:.4f} ({last_decade_change(d, v):+.4f})")
         out.append(f"| {name} | " + " | ".join(cells) + f" | {d['bulk'][-1] * SHRINK:.4f} | "
                    f"{d['mean_overlap'][-1] / DELTA_MAX:.2f} | {d['frac_at_limit'][-1]:.2f} |")
     for label, keep in [("mean ± sd, all cases", [True] * len(names)),
@@ -204,9 +209,15 @@ def tables(series):
     if len(big) > 1:
         out.append("")
         for v in ("nominal", "union"):
-            s = np.array([fits[(n, v)]["a100"]["phi_star"] for n in big])
-            q = np.array([fits[(n, v)]["a100"]["q"] for n in big])
-            out.append(f"Approach fit P_lo = 100, {v} phi, mean ± sd over the {len(big)} cases with N >= 500: "
+            # Only the runs with a limit ("detected": phi changed by less than 0.01 over the last
+            # decade of P, README): one that still compacts fits phi* of 1 to 180.
+            limited = [n for n in big if last_decade_change(series[n], v) < 0.01]
+            if len(limited) < 2:
+                continue
+            s = np.array([fits[(n, v)]["a100"]["phi_star"] for n in limited])
+            q = np.array([fits[(n, v)]["a100"]["q"] for n in limited])
+            out.append(f"Approach fit P_lo = 100, {v} phi, mean ± sd over the {len(limited)} of the {len(big)} cases "
+                       f"with N >= 500 that reach a limit (phi changes by less than 0.01 over the last decade): "
                        f"phi* = {s.mean():.4f} ± {s.std(ddof=1):.4f}, q = {q.mean():.2f} ± {q.std(ddof=1):.2f}.")
     return "\n".join(out) + "\n", fits
 
