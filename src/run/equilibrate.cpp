@@ -45,7 +45,8 @@ class ProgressTracker {
   StepProgress now_;
 };
 
-MinimizeSummary minimize(State& state, const Model& model, double pressure, const Scene::Solver& solver,
+/// pass: the minimize + bond pass cycle of this pressure, from 1.
+MinimizeSummary minimize(State& state, const Model& model, double pressure, const Scene::Solver& solver, int pass,
                          ProgressTracker& progress) {
   const DofMap dofs = DofMap::build(state, model);
   const Enthalpy enthalpy(model, pressure, solver.threads);
@@ -63,7 +64,11 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // (bench/README.md has the numbers).
   MinimizeSummary approach;
   bool approached = false;
-  if (solver.lbfgs_approach > solver.tolerance &&
+  // After a bond pass the start is an equilibrium plus the bonds that pass changed; at low loads its
+  // relative residual can still pass lbfgs_approach_from: E_d/E_o = 1e4 at P/P_o = 0.032, after 121
+  // new bonds, spent 12.5 s in L-BFGS's whole budget where Newton alone takes 4.7 s (bench/README.md).
+  const bool approach_allowed = pass == 1 || solver.lbfgs_approach_after_bond_pass;
+  if (solver.lbfgs_approach > solver.tolerance && approach_allowed &&
       (solver.lbfgs_approach_from <= 0.0 ||
        measure_residual(enthalpy.evaluate(state, dofs, Need::gradient).gradient, dofs,
                         residual_scales(state, model, pressure))
@@ -133,7 +138,7 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
   } else {
     for (r.passes = 1; r.passes <= solver.max_passes; ++r.passes) {
       progress.next_pass(r.passes);
-      r.last = minimize(state, model, pressure, solver, progress);
+      r.last = minimize(state, model, pressure, solver, r.passes, progress);
       r.iterations += r.last.iterations;
       if (r.last.termination == Termination::failure) {
         if (on_pass) on_pass({r.passes, r.last, 0, 0});

@@ -351,6 +351,11 @@ std::vector<Parameter> make_registry() {
       "newton: L-BFGS evaluations per degree of freedom the approach may spend before Newton takes over",
       closed(0.01, 1e6)));
   r.push_back(flag(
+      "solver.lbfgs_approach_after_bond_pass", [](auto& s) -> auto& { return s.solver.lbfgs_approach_after_bond_pass; },
+      "newton: the L-BFGS approach also in a pressure's later passes, which start from an equilibrium plus the "
+      "bonds one pass changed (false: Newton alone there; at low loads their relative residual can pass "
+      "solver.lbfgs_approach_from after a few new bonds)"));
+  r.push_back(flag(
       "solver.barrier_duals", [](auto& s) -> auto& { return s.solver.barrier_duals; },
       "newton: each contact in the hard-limit barrier learns the force it will bear, so that steps land short "
       "of the limit (the minimum is the same; false = the paths of builds before session 8)"));

@@ -312,6 +312,30 @@ TEST(PassReports, OnePerPassWhoseBondChangesAndIterationsAddUpToTheStep) {
   }
 }
 
+// A pressure's later passes start from an equilibrium plus the bonds one pass changed: Newton alone
+// there, unless solver.lbfgs_approach_after_bond_pass (lbfgs_approach_from = 0 makes every pass
+// eligible, so the switch alone decides).
+TEST(LbfgsApproach, RunsInAPressuresFirstPassOnlyUnlessAskedForLaterPassesToo) {
+  for (bool later : {false, true}) {
+    Scene scene = small_sediment({"solver.kind=newton", "solver.lbfgs_approach_from=0",
+                                  std::string("solver.lbfgs_approach_after_bond_pass=") + (later ? "true" : "false")});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    std::vector<PassReport> seen;
+    const StepReport r =
+        equilibrate(s, model, 0.1, scene.solver, {}, [&](const PassReport& at) { seen.push_back(at); });
+    SCOPED_TRACE(later ? "approach in later passes too" : "first pass only");
+    ASSERT_TRUE(r.settled) << r.message;
+    ASSERT_GT(seen.size(), 1u);
+    const auto approached = [](const PassReport& p) {
+      return p.minimization.message.find("after L-BFGS") != std::string::npos;
+    };
+    EXPECT_TRUE(approached(seen.front())) << seen.front().minimization.message;
+    for (std::size_t k = 1; k < seen.size(); ++k)
+      EXPECT_EQ(approached(seen[k]), later) << "pass " << k + 1 << ": " << seen[k].minimization.message;
+  }
+}
+
 TEST(StepProgressReport, FollowsEveryAcceptedIterationOfEveryPass) {
   for (const char* kind : {"newton", "lbfgs", "explicit"}) {
     Scene scene = small_sediment({std::string("solver.kind=") + kind});

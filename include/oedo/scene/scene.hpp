@@ -83,6 +83,9 @@ struct Scene {
     double lbfgs_approach = 1e-2;
     double lbfgs_approach_from = 100.0;
     double lbfgs_approach_budget = 5.0;
+    /// newton: the approach also in the passes after a pressure's first one. They start from an
+    /// equilibrium plus the bonds one pass changed, which Newton settles in fewer iterations.
+    bool lbfgs_approach_after_bond_pass = false;
     /// newton: primal-dual curvature for contacts in the hard-limit barrier (NewtonOptions::
     /// barrier_duals); false repeats the paths of builds before it.
     bool barrier_duals = true;
