@@ -91,6 +91,8 @@ int main(int argc, char** argv) {
       const Eigen::VectorXd g = oedo::relative_gradient(ev.gradient, dofs, scales);
       const Eigen::VectorXd floor1 = oedo::detail::roundoff_floor(state, dofs, ev, model, pressure, 1.0);
       const Eigen::VectorXd noise = oedo::detail::measured_gradient_noise(state, dofs, ev, enthalpy, shifts);
+      // What Newton compares each residual with.
+      const Eigen::VectorXd limit = (tolerance + factor * floor1.array()).matrix();
       std::vector<double> ratio;
       double worst = 0.0, worst_of_kind[kinds] = {};
       std::vector<int> over;
@@ -99,8 +101,8 @@ int main(int argc, char** argv) {
         if (floor1[d] <= 0.0) continue;
         ratio.push_back(noise[d] / floor1[d]);
         if (kind[d] >= 0) worst_of_kind[kind[d]] = std::max(worst_of_kind[kind[d]], ratio.back());
-        worst = std::max(worst, std::abs(g[d]) / (tolerance + factor * floor1[d]));
-        if (std::abs(g[d]) > tolerance + factor * floor1[d]) over.push_back(d);
+        worst = std::max(worst, std::abs(g[d]) / limit[d]);
+        if (std::abs(g[d]) > limit[d]) over.push_back(d);
       }
       std::printf("%-9d %10.4g %6d %12.3g %12.3g %12.3g %12.3g %12.3g", k, p, dofs.size, g.cwiseAbs().maxCoeff(),
                   noise.maxCoeff(), quantile(ratio, 0.5), quantile(ratio, 0.99),
@@ -108,12 +110,12 @@ int main(int argc, char** argv) {
       for (const double w : worst_of_kind) std::printf(" %9.3g", w);
       std::printf(" %12.3g %8zu\n", worst, over.size());
       std::sort(over.begin(), over.end(), [&](int a, int b) {
-        return std::abs(g[a]) / (tolerance + factor * floor1[a]) > std::abs(g[b]) / (tolerance + factor * floor1[b]);
+        return std::abs(g[a]) / limit[a] > std::abs(g[b]) / limit[b];
       });
       if (over.size() > static_cast<std::size_t>(listed)) over.resize(static_cast<std::size_t>(listed));
       for (int d : over)
         std::printf("    dof %d: |g| %.3g = %.2f x tolerance plus Newton's floor, %.2f x the measured noise\n", d,
-                    std::abs(g[d]), std::abs(g[d]) / (tolerance + factor * floor1[d]),
+                    std::abs(g[d]), std::abs(g[d]) / limit[d],
                     noise[d] > 0.0 ? std::abs(g[d]) / noise[d] : INFINITY);
       std::fflush(stdout);
     }
