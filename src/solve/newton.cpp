@@ -146,6 +146,9 @@ void copy_configuration(const State& from, State& to) {
 /// positive definite shift has been found).
 constexpr int kShiftTrials = 8;
 
+/// An accepted step halved below this fraction (ten halvings) sets the trust radius (Solver::take).
+constexpr double kCreepFraction = 1.0 / 1024.0;
+
 class Solver {
  public:
   Solver(State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options)
@@ -444,13 +447,18 @@ Solver::Outcome Solver::take(Trial&& trial, double length, const Eigen::VectorXd
   if (trial.ev.gradient.size() == 0 && !evaluate(trial_, Need::hessian, trial.ev, error))
     return {true, Termination::failure, "at an accepted step: " + error};
   accept(std::move(trial.ev), &step);
-  // After a step shortened by halving the radius stays: the step met a contact or the hard
+  // After a step shortened by a few halvings the radius stays: the step met a contact or the hard
   // limit, which the next Hessian holds (shrinking it too cost a third more iterations on
   // sediments). "Used the radius" means at least half of it.
   if (trial.t == 1.0 && trial.rho > 0.75 && length >= 0.5 * radius_)
     radius_ = std::min(3.0 * radius_, opt_.max_step);
   else if (trial.t == 1.0 && trial.rho < 0.25)
     radius_ = 0.25 * trial.t * length;
+  else if (trial.t < kCreepFraction)
+    // Halved this far to stay feasible, the step met a limit the Hessian does not hold (a periodic
+    // box on the domain limit): with the radius kept, every later iteration would repeat the halvings
+    // and creep along the limit (studies/extremes, bulk_bonded_iso: 20000 iterations, 49 trials each).
+    radius_ = std::min(radius_, 2.0 * trial.t * length);
   return {};
 }
 

@@ -33,12 +33,34 @@ TEST(BoxDomain, LoneSphereInABulkBoxStopsAtTheLimit) {
 }
 
 // Bonded spheres in an iso box: the bond pass searches to 2a + l_a, so the limit is 2 (2a + l_a) = 3.
-// Newton creeps along the limit until its iteration cap (20076 iterations, 12 s, with the default
-// cap); the report is what is tested, so the cap is lowered.
 TEST(BoxDomain, BondedGasInAnIsoBoxStopsAtTheBondSearchLimit) {
   expect_held_by_the_limit({"system.N=16", "initial.kind=random", "loading.model=bulk", "loading.box=iso",
                             "initial.phi=0.1", "box.Lx=4", "box.Ly=4", "solver.max_iterations=300"},
                            SolverKind::newton, 0.01);
+}
+
+// At the limit every trial that shrinks the box further is infeasible. Newton used to accept a step
+// halved 40-odd times to stay feasible, keep its trust radius, and repeat that at every iteration:
+// on this scene (studies/extremes, bulk_bonded_iso) its fourth pass crept along the limit to the
+// iteration cap, 20000 iterations of 49 trials each and 11 s, after a first pass of 383
+// iterations. A step halved that far now sets the radius, which collapses: the passes stall after
+// 92, 74, 27 and 2 iterations, at the same residuals, and the step reports the limit. (The cap is
+// lowered to 2000 so that a creep fails fast.)
+TEST(BoxDomain, NewtonDoesNotCreepAlongTheLimitToItsIterationCap) {
+  Scene scene = load_scene(std::nullopt, {"system.N=32", "initial.kind=random", "loading.model=bulk", "loading.box=iso",
+                                          "initial.phi=0.1", "box.Lx=4", "box.Ly=4", "solver.max_iterations=2000"});
+  scene.solver.kind = SolverKind::newton;
+  const Model model = Model::from_scene(scene);
+  State s = build_initial_state(scene, model);
+  std::vector<PassReport> passes;
+  const StepReport r = equilibrate(s, model, 0.01, scene.solver, {}, [&](const PassReport& p) { passes.push_back(p); });
+  EXPECT_NE(r.message.find("domain limit"), std::string::npos) << r.message;
+  ASSERT_FALSE(passes.empty());
+  for (const PassReport& p : passes) {
+    EXPECT_NE(p.minimization.termination, Termination::max_iterations)
+        << "pass " << p.pass << ": " << p.minimization.message;
+    EXPECT_LT(p.minimization.iterations, 300) << "pass " << p.pass;
+  }
 }
 
 // E_d/E_o = 1 gives k_c = 5 k; without the hard limit P/P_o = 100 squeezes the pistons past each
