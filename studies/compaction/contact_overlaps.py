@@ -11,18 +11,13 @@ import sys
 import h5py
 import numpy as np
 
-A = 0.5  # sphere radius in units of 2a
-DELTA_MAX = A / 10.0
+from volume import A_RADIUS, DELTA_MAX, overlapping_pairs
 
 
 def overlaps(snapshot):
     x = snapshot["position"][:]
-    box = snapshot.attrs["box"]
-    d = x[:, None, :] - x[None, :, :]
-    d[..., :2] -= box[:2] * np.round(d[..., :2] / box[:2])
-    r = np.sqrt((d**2).sum(-1))[np.triu_indices(len(x), 1)]
-    delta = 2.0 * A - r
-    return len(x), delta[delta > 0.0]
+    _, r, _ = overlapping_pairs(x, snapshot.attrs["box"])
+    return len(x), 2.0 * A_RADIUS - r
 
 
 def main(argv):
