@@ -25,18 +25,24 @@ def cut_back(src, dst, keep):
     if not 0 <= keep <= rows:
         fail(f"K = {keep}: must be in [0, {rows}], the steps stored in {src}")
     partial = dst + ".partial"
-    shutil.copyfile(src, partial)
-    with h5py.File(partial, "r+") as f:
-        steps = f["steps"]
-        for name, column in steps.items():
-            if isinstance(column, h5py.Dataset):
-                column.resize((keep,) + column.shape[1:])
-        if "rows" in steps.attrs:
-            steps.attrs["rows"] = keep
-        snapshots = f["snapshots"]
-        for name in [n for n in snapshots if n.isdigit() and int(n) > keep]:
-            del snapshots[name]
-        snapshots.attrs["count"] = keep + 1
+    try:
+        shutil.copyfile(src, partial)
+        with h5py.File(partial, "r+") as f:
+            steps = f["steps"]
+            for column in steps.values():
+                if isinstance(column, h5py.Dataset):
+                    column.resize((keep,) + column.shape[1:])
+            if "rows" in steps.attrs:
+                steps.attrs["rows"] = keep
+            snapshots = f["snapshots"]
+            for name in [n for n in snapshots if n.isdigit() and int(n) > keep]:
+                del snapshots[name]
+            snapshots.attrs["count"] = keep + 1
+    except BaseException:
+        # A copy cut short (a full disk, Ctrl-C) must not be left behind to be resumed.
+        if os.path.exists(partial):
+            os.remove(partial)
+        raise
     os.replace(partial, dst)
 
 
