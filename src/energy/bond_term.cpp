@@ -11,6 +11,7 @@
 
 #include "oedo/energy/bond_groups.hpp"
 #include "oedo/energy/chunks.hpp"
+#include "oedo/energy/compensated_sum.hpp"
 #include "oedo/energy/pair_stencil.hpp"
 #include "oedo/energy/rotation.hpp"
 #include "oedo/energy/terms.hpp"
@@ -120,7 +121,7 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
   std::vector<Eigen::Matrix3d> rotation(state.size());
   for (int s = 0; s < state.size(); ++s) rotation[s] = state.orientation[s].toRotationMatrix();
 
-  auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, double& total) {
+  auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, CompensatedSum& total) {
     PairVector grad;
     PairMatrix hess;
     for (std::size_t n = begin; n < end; ++n) {
@@ -132,7 +133,7 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
         const Eigen::Vector3d s_j = model.a * (rotation[pair.j] * pins[u].u_j);
         const Eigen::Vector3d b = c + s_j - s_i;
         const double l = b.norm(), stretch = l - model.l_o;
-        total += 0.5 * model.k * stretch * stretch;
+        total.add(0.5 * model.k * stretch * stretch);
         if (into.need == Need::value) continue;
         const double ratio = model.l_o / l;
         sums.add(s_i, s_j, b / l, model.k * stretch, model.k * (1.0 - ratio), model.k * ratio, hessian);
@@ -150,10 +151,11 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
       into.scatter(index, grad, hess);
     }
   };
-  double total = 0.0;
+  CompensatedSum total;
   auto any_cut = [](std::size_t k) { return k; };  // a chunk may start at any pair
-  for (double part : run_in_chunks<double>(threads, pairs.size(), out, any_cut, chunk)) total += part;
-  return total;
+  for (const CompensatedSum& part : run_in_chunks<CompensatedSum>(threads, pairs.size(), out, any_cut, chunk))
+    total.add(part);
+  return total.value();
 }
 
 }  // namespace oedo

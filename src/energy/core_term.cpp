@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "oedo/energy/chunks.hpp"
+#include "oedo/energy/compensated_sum.hpp"
 #include "oedo/energy/core_law.hpp"
 #include "oedo/energy/pair_stencil.hpp"
 #include "oedo/energy/terms.hpp"
@@ -18,11 +19,17 @@ struct CorePair {
   Assembly& out;
   const Eigen::Matrix3d& strain;
   CoreResult result;
+  CompensatedSum energy;  ///< result.energy is set from it by finished()
+
+  CoreResult finished() {
+    result.energy = energy.value();
+    return result;
+  }
 
   void operator()(int i, int j, const Eigen::Vector3d& c) {
     const double r = c.norm(), delta = 2.0 * model.a - r;
     const ScalarLaw law = core_law(delta, model);
-    result.energy += law.value;
+    energy.add(law.value);
     result.max_overlap = std::max(result.max_overlap, delta);
     ++result.contacts;
     if (out.need == Need::value || !std::isfinite(law.value)) return;
@@ -57,28 +64,33 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
                            const std::vector<std::pair<int, int>>* candidates, int threads) {
   const Eigen::Matrix3d strain = strain_generator(dofs.box_mode);
   if (!candidates) {
-    CorePair pair{dofs, model, out, strain, {}};
+    CorePair pair{dofs, model, out, strain, {}, {}};
     CellList(state.box, state.position, 2.0 * model.a).for_each_pair(pair);
-    return pair.result;
+    return pair.finished();
   }
   const double contact2 = 4.0 * model.a * model.a;
   const MinimumImage image(state.box);
-  auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, CoreResult& part) {
-    CorePair pair{dofs, model, into, strain, {}};
+  struct Part {
+    CoreResult result;
+    CompensatedSum energy;
+  };
+  auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+    CorePair pair{dofs, model, into, strain, {}, {}};
     for (std::size_t k = begin; k < end; ++k) {
       const auto [i, j] = (*candidates)[k];
       const Eigen::Vector3d c = image(state.position[j] - state.position[i]);
       if (c.squaredNorm() < contact2) pair(i, j, c);
     }
-    part = pair.result;
+    part = {pair.result, pair.energy};
   };
   CoreResult result;
-  for (const CoreResult& part : run_in_chunks<CoreResult>(threads, candidates->size(), out,
-                                                          [](std::size_t k) { return k; }, chunk)) {
-    result.energy += part.energy;
-    result.max_overlap = std::max(result.max_overlap, part.max_overlap);
-    result.contacts += part.contacts;
+  CompensatedSum energy;
+  for (const Part& part : run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk)) {
+    energy.add(part.energy);
+    result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);
+    result.contacts += part.result.contacts;
   }
+  result.energy = energy.value();
   return result;
 }
 

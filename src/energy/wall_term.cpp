@@ -2,6 +2,7 @@
 // applied to the overlap a - (distance from the centre to the wall).
 #include <array>
 
+#include "oedo/energy/compensated_sum.hpp"
 #include "oedo/energy/core_law.hpp"
 #include "oedo/energy/terms.hpp"
 
@@ -12,6 +13,7 @@ CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& 
   if (!state.has_walls) return result;
   Eigen::Vector2d grad;
   Eigen::Matrix2d hess;
+  CompensatedSum energy;
   for (int i = 0; i < state.size(); ++i) {
     const double z = state.position[i].z();
     // (overlap, its derivative by z_i, by the wall height, the wall's dof)
@@ -22,7 +24,7 @@ CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& 
       const double delta = sides[side][0];
       if (delta <= 0.0) continue;
       const ScalarLaw law = core_law(delta, model);
-      result.energy += law.value;
+      energy.add(law.value);
       result.max_overlap = std::max(result.max_overlap, delta);
       ++result.contacts;
       if (out.need == Need::value) continue;
@@ -32,6 +34,7 @@ CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& 
       out.scatter(std::array<int, 2>{dofs.translation[i] + 2, wall_dof[side]}, grad, hess);
     }
   }
+  result.energy = energy.value();
   return result;
 }
 

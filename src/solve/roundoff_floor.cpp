@@ -92,6 +92,7 @@ Eigen::VectorXd measured_gradient_noise(const State& state, const DofMap& dofs, 
     shifted.walls.bottom = state.walls.bottom + shift.z();
     shifted.walls.top = state.walls.top + shift.z();
     const Evaluation e = enthalpy.evaluate(shifted, dofs, Need::gradient);
+    if (!e.feasible) continue;  // a contact on the hard limit rounded past it: no gradient to compare
     noise = noise.cwiseMax((relative_gradient(e.gradient, dofs, scales) - g).cwiseAbs());
   }
   return noise;

@@ -115,6 +115,17 @@ void PrintTo(const ElasticCase& c, std::ostream* os) { *os << c.name; }
 
 class SolversAgree : public ::testing::TestWithParam<ElasticCase> {};
 
+/// The fresh body relaxed at P/P_o = 0.05 by Newton alone. With the L-BFGS approach first, the
+/// column's line searches ran past its buckling and it ended upright or fallen against its periodic
+/// image depending on the rounding of the enthalpy: compensated energy sums flipped it (wall
+/// contacts 8 -> 3, the turn about z no longer a zero mode). Newton alone ends upright with either
+/// summation (6 wall contacts, four zero modes, next eigenvalue 0.054 k).
+bool relax_fresh_body(State& body, const Model& model, Scene::Solver solver) {
+  solver.kind = SolverKind::newton;
+  solver.lbfgs_approach = 0.0;
+  return equilibrate(body, model, 0.05, solver).settled;
+}
+
 /// Zero modes of a lone body between the pistons: 3 translations + the rotation about z (see aligned).
 constexpr int kLoneBodyZeroModes = 4;
 
@@ -123,8 +134,7 @@ TEST_P(SolversAgree, NewtonAndLbfgsReachTheSameEquilibrium) {
   const Model model = Model::from_scene(scene);
   State start = build_initial_state(scene, model);
   // Relax the freshly bonded body first, then compare the response to a load increment from there.
-  scene.solver.kind = SolverKind::newton;
-  ASSERT_TRUE(equilibrate(start, model, 0.05, scene.solver).settled);
+  ASSERT_TRUE(relax_fresh_body(start, model, scene.solver));
 
   std::vector<State> ends;
   for (SolverKind kind : {SolverKind::newton, SolverKind::lbfgs}) {
@@ -168,8 +178,8 @@ TEST_P(SolversAgree, ExplicitStepperEndsNearTheNewtonEquilibrium) {
   Scene scene = scene_with(GetParam().overrides);
   const Model model = Model::from_scene(scene);
   State start = build_initial_state(scene, model);
+  ASSERT_TRUE(relax_fresh_body(start, model, scene.solver));
   scene.solver.kind = SolverKind::newton;
-  ASSERT_TRUE(equilibrate(start, model, 0.05, scene.solver).settled);
   State newton = start, expl = start;
   ASSERT_TRUE(equilibrate(newton, model, 0.1, scene.solver).settled);
   const DofMap dofs = DofMap::build(newton, model);

@@ -89,12 +89,15 @@ TEST(MeasuredGradientNoise, RigidShiftsChangeTheForcesByRoundingAlone) {
   // Coordinates with full mantissas (round ones can survive a shift exactly) and a pair axis off x.
   s.position[0] += Eigen::Vector3d(0.0123456789, 0.1415926535, 0.2718281828);
   s.position[1] += Eigen::Vector3d(0.0098765432, 0.1732050807, 0.2236067977);
-  s.walls.bottom = std::max(s.position[0].z(), s.position[1].z()) - m.a + 0.01;  // both press into it
+  // The lower sphere presses into it (both did once, the other past the hard limit: an infeasible
+  // state, whose gradient the measurement now skips).
+  s.walls.bottom = std::min(s.position[0].z(), s.position[1].z()) - m.a + 0.01;
   const DofMap dofs = DofMap::build(s, m);
   const Enthalpy enthalpy(m, 1.0 * m.P_o);
   const Evaluation ev = enthalpy.evaluate(s, dofs, Need::gradient);
+  ASSERT_TRUE(ev.feasible);
   const Eigen::VectorXd g = relative_gradient(ev.gradient, dofs, residual_scales(s, m, enthalpy.pressure()));
-  ASSERT_GT(std::abs(g[dofs.translation[0] + 2]), 0.1) << "the sphere does not press into the piston";
+  ASSERT_GT(std::abs(g[dofs.translation[1] + 2]), 0.1) << "the sphere does not press into the piston";
   const Eigen::VectorXd noise = detail::measured_gradient_noise(s, dofs, ev, enthalpy, 8);
   ASSERT_EQ(noise.size(), dofs.size);
   EXPECT_GT(noise.maxCoeff(), 0.0);
