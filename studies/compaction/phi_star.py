@@ -20,13 +20,17 @@ each with oedo's nominal phi and with the overlap-corrected (union) phi of volum
 limit table also has the paper's column height (sphere extent, slab loading) and the bulk (middle
 half), and the bulk with the spheres shrunk to the closest approach 2a - a/10 (no overlap left).
 
-Writes fig10_phi_star.png, fig11_form.png and prints the tables (structure.py puts them into
+The limit table and order_q6.png also give the bond-orientational order Q6 (studies/lib/bond_order.py):
+a run that orders packs beyond random close packing.
+
+Writes fig10_phi_star.png, fig11_form.png, order_q6.png and prints the tables (structure.py puts them into
 structure.md). The per-step measures of every case are kept in phi_star_series.csv (committed):
 out/ is not, and a case whose file is gone keeps its committed series there, so a rerun on a new
 machine redraws every case. Run: /usr/bin/python3 studies/compaction/phi_star.py
 """
 import csv
 import os
+import sys
 import warnings
 
 import matplotlib
@@ -37,6 +41,9 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from volume import DELTA_MAX, HERE, A_RADIUS, complete_cases, measures, read_snapshots
+
+sys.path.insert(0, os.path.join(HERE, "..", "lib"))
+from bond_order import bond_order_q6  # noqa: E402
 
 PAPER_PHI_STAR = 0.643
 CASE_PREFIXES = ("fig8_", "fig5_")
@@ -49,7 +56,15 @@ VARIANTS = {"nominal": "nominal (oedo /steps)", "union": "union (lenses, piston 
 
 
 SERIES_CSV = os.path.join(HERE, "phi_star_series.csv")
-SERIES_KEYS = ("pressure",) + tuple(VARIANTS) + ("mean_overlap", "frac_at_limit")
+SERIES_KEYS = ("pressure",) + tuple(VARIANTS) + ("mean_overlap", "frac_at_limit", "Q6")
+FCC_Q6 = 0.575
+ORDERED_Q6 = 0.3  # the starts sit at 0.03-0.05, the jamming study's random packings at 0.04-0.14
+
+
+def global_q6(snapshot):
+    """Q6 of one snapshot: periodic in x and y, open along z (the pistons)."""
+    box = np.array([snapshot["box"][0], snapshot["box"][1], np.inf])
+    return bond_order_q6(snapshot["position"], box)[0]
 
 
 def case_series(name):
@@ -57,6 +72,7 @@ def case_series(name):
     snaps = read_snapshots(name)[1:]
     rows = [measures(s) for s in snaps]
     out = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    out["Q6"] = np.array([global_q6(s) for s in snaps])
     # The snapshot phi attribute is oedo's nominal phi: a consistency check of measures().
     phi_attr = np.array([s["phi"] for s in snaps])
     assert np.allclose(out["nominal"], phi_attr, rtol=1e-9), name
@@ -71,7 +87,9 @@ def committed_series():
     with open(SERIES_CSV, newline="") as f:
         for row in csv.DictReader(f):
             rows.setdefault(row["case"], []).append(row)
-    return {name: {k: np.array([float(r[k]) for r in rs]) for k in SERIES_KEYS} for name, rs in rows.items()}
+    # A column added after a case's run file was gone is NaN for it.
+    return {name: {k: np.array([float(r.get(k) or "nan") for r in rs]) for k in SERIES_KEYS}
+            for name, rs in rows.items()}
 
 
 def write_series(series):
@@ -154,18 +172,24 @@ def tables(series):
     out = ["Limit values (the paper's procedure: phi at the largest pressure, here P/P_o = 10^4); in brackets "
            "the change over the last decade of P:\n",
            "| case | " + " | ".join(VARIANTS.values()) + " | bulk shrunk to 2a - a/10 | mean overlap / (a/10) | "
-           "pairs at the limit |", "|---|" + "---|" * (len(VARIANTS) + 3)]
+           "pairs at the limit | Q6 (fcc 0.575) |", "|---|" + "---|" * (len(VARIANTS) + 4)]
     lim = {v: [] for v in VARIANTS}
+    q6 = []
     for name in names:
         d = series[name]
+        q6.append(d["Q6"][-1])
         cells = []
         for v in VARIANTS:
             lim[v].append(d[v][-1])
             cells.append(f"{d[v][-1]:.4f} ({last_decade_change(d, v):+.4f})")
         out.append(f"| {name} | " + " | ".join(cells) + f" | {d['bulk'][-1] * SHRINK:.4f} | "
-                   f"{d['mean_overlap'][-1] / DELTA_MAX:.2f} | {d['frac_at_limit'][-1]:.2f} |")
+                   f"{d['mean_overlap'][-1] / DELTA_MAX:.2f} | {d['frac_at_limit'][-1]:.2f} | {d['Q6'][-1]:.3f} |")
+    with_limit = ["N256" not in n and last_decade_change(series[n], "nominal") < 0.01 for n in names]
     for label, keep in [("mean ± sd, all cases", [True] * len(names)),
-                        ("mean ± sd, N >= 500", ["N256" not in n for n in names])]:
+                        ("mean ± sd, N >= 500", ["N256" not in n for n in names]),
+                        ("mean ± sd, N >= 500 with a limit (nominal phi changes by < 0.01 over the last decade)", with_limit),
+                        ("the same without E_d/E_o = 0.04",
+                         [w and "Ed0.04" not in n for w, n in zip(with_limit, names)])]:
         keep = np.array(keep)
         if keep.sum() < 1:
             continue
@@ -173,9 +197,19 @@ def tables(series):
                  for v in VARIANTS]
         b = np.array(lim["bulk"])[keep] * SHRINK
         out.append(f"| **{label}** ({keep.sum()}) | " + " | ".join(cells) +
-                   f" | {b.mean():.4f} ± {b.std(ddof=1) if len(b) > 1 else np.nan:.4f} | | |")
-    out.append(f"| paper (slab loading: H from the sphere extent, nominal volumes) | | | {PAPER_PHI_STAR} | | | | | | |")
+                   f" | {b.mean():.4f} ± {b.std(ddof=1) if len(b) > 1 else np.nan:.4f} | | | "
+                   f"{np.mean(np.array(q6)[keep]):.3f} ± {np.std(np.array(q6)[keep], ddof=1) if keep.sum() > 1 else np.nan:.3f} |")
+    out.append(f"| paper (slab loading: H from the sphere extent, nominal volumes) | | | {PAPER_PHI_STAR} | | | | | | | |")
     out.append("")
+    q6, shrunk = np.array(q6), np.array(lim["bulk"]) * SHRINK
+    if len(q6) > 2 and np.all(np.isfinite(q6)):
+        ordered = q6 >= ORDERED_Q6
+        groups = [f"{label}: {g.sum()} runs, {shrunk[g].mean():.4f} ± {shrunk[g].std(ddof=1):.4f} "
+                  f"({shrunk[g].min():.4f}-{shrunk[g].max():.4f})"
+                  for label, g in ((f"Q6 < {ORDERED_Q6}", ~ordered), (f"Q6 >= {ORDERED_Q6}", ordered)) if g.sum() > 1]
+        out.append(f"Order against density at 10^4, all cases: correlation of Q6 with the bulk packing of spheres "
+                   f"shrunk to 2a - a/10 r = {np.corrcoef(q6, shrunk)[0, 1]:.3f}; that packing, mean ± sd (range): "
+                   + "; ".join(groups) + ".\n")
     out.append("Fits (least squares; ± is the standard error of the fit, not the seed-to-seed scatter; "
                "n = points used, every pressure P/P_o >= P_lo up to 10^4):\n")
     out.append("| case | phi | approach fit, P_lo = 10: phi* ; q | P_lo = 100: phi* ; q | P_lo = 1000: phi* ; q ; "
@@ -275,6 +309,27 @@ def fig11(series, fits):
     plt.close(fig)
 
 
+def order_figure(series):
+    """Q6 against P per case: where a compaction orders (fcc 0.575; disordered about 0.05 here)."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+    for i, (name, d) in enumerate(series.items()):
+        style = dict(ms=2.5, lw=0.8, label=name, color=f"C{i % 10}", marker="os^"[i // 10 % 3])
+        axes[0].semilogx(d["pressure"], d["Q6"], **style)
+        axes[1].plot(d["nominal"], d["Q6"], **style)
+    for ax in axes:
+        ax.axhline(FCC_Q6, color="k", lw=1, ls="--", label="fcc")
+        ax.set_ylabel("Q6 (neighbours within 1.2 (2a))")
+        ax.set_ylim(0, 0.6)
+    axes[0].set_xlabel("P / P_o")
+    axes[1].set_xlabel("phi (nominal)")
+    axes[1].set_xlim(0.5, 0.76)
+    axes[0].legend(fontsize=6, loc="upper left")
+    fig.suptitle("Bond-orientational order along the compactions (Steinhardt Q6)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, "order_q6.png"), dpi=130)
+    plt.close(fig)
+
+
 def main():
     series = {n: d for n, d in committed_series().items() if wanted(n)}
     from_files = [n for n in complete_cases() if wanted(n)]
@@ -291,6 +346,7 @@ def main():
     text, fits = tables(series)
     fig10(series)
     fig11(series, fits)
+    order_figure(series)
     print("cases:", ", ".join(names))
     print(text)
     return text, names

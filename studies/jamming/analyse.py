@@ -37,7 +37,9 @@ import sys
 import h5py
 import numpy as np
 from scipy.optimize import curve_fit
-from scipy.special import sph_harm
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from bond_order import bond_order_q6  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = sys.argv[1] if len(sys.argv) > 1 else os.path.join(HERE, "out")
@@ -80,35 +82,6 @@ def contacts_and_rattlers(pos, box):
     keep = ~rattler[pi_] & ~rattler[pj_]
     virial = np.sum(K_C * (1.0 - r) * r)     # sum over contacts of f_ij r_ij, f = k_c delta
     return len(r), int(keep.sum()), rattler, virial
-
-
-def bond_order_q6(pos, box, cutoff=1.2):
-    """Global Q6 over neighbour bonds (centre distance < cutoff) and the mean local q6 of the spheres
-    (Steinhardt, Nelson, Ronchetti 1983): about 0.575 for fcc, 0.485 for hcp; near 0 (global) in a
-    disordered packing."""
-    n = len(pos)
-    bi, bv = [], []
-    for i in range(n - 1):
-        d = pos[i + 1:] - pos[i]
-        d -= box * np.round(d / box)
-        r = np.sqrt((d * d).sum(axis=1))
-        k = np.nonzero(r < cutoff)[0]
-        bi.append(np.stack([np.full(len(k), i), k + i + 1], axis=1))
-        bv.append(d[k] / r[k, None])
-    b = np.concatenate(bi)
-    v = np.concatenate(bv)
-    polar = np.arccos(np.clip(v[:, 2], -1, 1))
-    azim = np.arctan2(v[:, 1], v[:, 0])
-    Y = np.array([sph_harm(m, 6, azim, polar) for m in range(-6, 7)])      # (13, bonds); Y(-u) = Y(u) for l = 6
-    Q6 = math.sqrt(4 * math.pi / 13 * np.sum(np.abs(Y.mean(axis=1)) ** 2))
-    qlm = np.zeros((13, n), complex)
-    cnt = np.zeros(n)
-    for col in (0, 1):
-        np.add.at(qlm.T, b[:, col], Y.T)
-        np.add.at(cnt, b[:, col], 1)
-    ok = cnt > 0
-    q6 = np.sqrt(4 * math.pi / 13 * np.sum(np.abs(qlm[:, ok] / cnt[ok]) ** 2, axis=0))
-    return Q6, float(q6.mean())
 
 
 def read_run(path):

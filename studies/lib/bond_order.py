@@ -1,0 +1,51 @@
+"""Steinhardt bond-orientational order Q6 (Steinhardt, Nelson, Ronchetti, Phys. Rev. B 28, 784 (1983)):
+about 0.575 for fcc, 0.485 for hcp, near 0 (global, up to a finite-size bias of order bonds^-1/2)
+for a disordered packing. Shared by studies/jamming and studies/compaction; lengths in 2a = 1.
+"""
+import math
+
+import numpy as np
+from scipy.special import sph_harm
+
+
+def bond_order_q6(pos, box, cutoff=1.2):
+    """Global Q6 over neighbour bonds (centre distance < cutoff, minimum image along the periodic
+    axes: box[k] > 0; box[k] <= 0 or infinite is an open axis) and the mean local q6 of the spheres."""
+    box = np.asarray(box, dtype=float)
+    periodic = np.isfinite(box) & (box > 0)
+    length = np.where(periodic, box, 1.0)
+    n = len(pos)
+    bi, bv = [], []
+    for i in range(n - 1):
+        d = pos[i + 1:] - pos[i]
+        d -= periodic * length * np.round(d / length)
+        r = np.sqrt((d * d).sum(axis=1))
+        k = np.nonzero(r < cutoff)[0]
+        bi.append(np.stack([np.full(len(k), i), k + i + 1], axis=1))
+        bv.append(d[k] / r[k, None])
+    b = np.concatenate(bi)
+    v = np.concatenate(bv)
+    polar = np.arccos(np.clip(v[:, 2], -1, 1))
+    azim = np.arctan2(v[:, 1], v[:, 0])
+    Y = np.array([sph_harm(m, 6, azim, polar) for m in range(-6, 7)])  # (13, bonds); Y(-u) = Y(u) for l = 6
+    Q6 = math.sqrt(4 * math.pi / 13 * np.sum(np.abs(Y.mean(axis=1)) ** 2))
+    qlm = np.zeros((13, n), complex)
+    cnt = np.zeros(n)
+    for col in (0, 1):
+        np.add.at(qlm.T, b[:, col], Y.T)
+        np.add.at(cnt, b[:, col], 1)
+    ok = cnt > 0
+    q6 = np.sqrt(4 * math.pi / 13 * np.sum(np.abs(qlm[:, ok] / cnt[ok]) ** 2, axis=0))
+    return Q6, float(q6.mean())
+
+
+def fcc_check():
+    """A 4 x 4 x 4 fcc crystal, periodic: Q6 must be the textbook 0.575."""
+    cell = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    a = math.sqrt(2.0)  # nearest neighbours at 1
+    pos = np.array([(np.array([i, j, k]) + c) * a for i in range(4) for j in range(4) for k in range(4) for c in cell])
+    return bond_order_q6(pos, np.full(3, 4 * a))
+
+
+if __name__ == "__main__":
+    print("fcc Q6 = %.4f, mean q6 = %.4f (expected 0.5745)" % fcc_check())
