@@ -85,7 +85,8 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
   };
   CoreResult result;
   CompensatedSum energy;
-  for (const Part& part : run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk)) {
+  for (const Part& part : run_in_chunks<Part>(
+           threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk)) {
     energy.add(part.energy);
     result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);
     result.contacts += part.result.contacts;
