@@ -157,6 +157,9 @@ struct Run {
   const LbfgsOptions* options = nullptr;
   nlopt_opt opt = nullptr;
   int evaluations = 0;
+  /// NLopt's maxeval is not a hard bound (its L-BFGS called the objective 3 times under maxeval
+  /// 2): the callback refuses to evaluate past this and stops the run.
+  int max_evaluations = 0;
   int lowered = 0;
   int infeasible = 0;
   int gradient_differences = 0;
@@ -184,6 +187,10 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
   };
   // After our stop request PLIS still finishes its line search: answer without evaluating.
   if (run.converged || run.nonfinite || run.rescale || !run.error.empty()) return refuse();
+  if (run.evaluations >= run.max_evaluations) {
+    nlopt_force_stop(run.opt);
+    return refuse();
+  }
   const Eigen::Map<const Eigen::VectorXd> u(x, n);
   LbfgsObjective::Point p;
   try {
@@ -312,6 +319,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
     nlopt_set_min_objective(opt.get(), callback, &run);
     nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
+    run.max_evaluations = budget - 1;
     nlopt_set_maxeval(opt.get(), budget - 1);
     // No NLopt tolerance: its only remaining own stops are line-search failure and its absolute
     // gradient test, which the scaling puts below our tolerance.

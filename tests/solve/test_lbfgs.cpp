@@ -115,6 +115,28 @@ TEST(LbfgsLimits, TinyBudgetReportsMaxIterations) {
   expect_feasible(s, m);
 }
 
+// The budget is a bound, not a hint: NLopt's L-BFGS can call the objective once more than its
+// maxeval (the LBFGS approach's test spent 196 of 195 on one path), so the callback enforces it.
+// Every budget from 2 to 120 on three clusters: at most the budget plus the one evaluation of the
+// returned state.
+TEST(LbfgsLimits, NoBudgetIsOverspent) {
+  const Model m = model_for(LoadingModel::piston);
+  int capped = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State start = testing::random_cluster(seed, m);
+    const DofMap dofs = DofMap::build(start, m);
+    for (int budget = 2; budget <= 120; ++budget) {
+      State s = start;
+      LbfgsOptions options;
+      options.max_evaluations = budget;
+      const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, 3.0 * m.P_o), options);
+      ASSERT_LE(r.evaluations, budget + 1) << "seed " << seed << ": " << r.message;
+      capped += r.termination == Termination::max_iterations;
+    }
+  }
+  EXPECT_GT(capped, 100);  // most budgets do bind: the bound is exercised
+}
+
 // With plain energy differences NLopt's line search loses the decrease in round-off near 1e-7:
 // the solver must say stalled, name NLopt's code, and keep the best state it reached.
 TEST(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
