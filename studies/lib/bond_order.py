@@ -1,6 +1,8 @@
 """Steinhardt bond-orientational order Q6 (Steinhardt, Nelson, Ronchetti, Phys. Rev. B 28, 784 (1983)):
 about 0.575 for fcc, 0.485 for hcp, near 0 (global, up to a finite-size bias of order bonds^-1/2)
 for a disordered packing. Shared by studies/jamming and studies/compaction; lengths in 2a = 1.
+  /usr/bin/python3 studies/lib/bond_order.py --check          the fcc check (0.5745)
+  /usr/bin/python3 studies/lib/bond_order.py <run>.h5 [every]  Q6 along a compaction (pistons)
 """
 import math
 
@@ -47,5 +49,23 @@ def fcc_check():
     return bond_order_q6(pos, np.full(3, 4 * a))
 
 
+def file_series(path, every=1):
+    """(snapshot, P/P_o, phi, Q6) of an oedo run file, every `every`-th snapshot and the last; the
+    box is periodic in x and y, open along z (pistons). Readable while a run writes the file."""
+    import h5py
+    with h5py.File(path, "r", locking=False) as f:
+        keys = sorted(f["snapshots"].keys(), key=int)
+        for k in keys[::every] + ([keys[-1]] if (len(keys) - 1) % every else []):
+            g = f["snapshots"][k]
+            box = np.array([g.attrs["box"][0], g.attrs["box"][1], np.inf])
+            yield int(k), g.attrs.get("pressure", 0.0), g.attrs.get("phi", np.nan), bond_order_q6(g["position"][:], box)[0]
+
+
 if __name__ == "__main__":
-    print("fcc Q6 = %.4f, mean q6 = %.4f (expected 0.5745)" % fcc_check())
+    import sys
+    if len(sys.argv) < 2 or sys.argv[1] == "--check":
+        print("fcc Q6 = %.4f, mean q6 = %.4f (expected 0.5745)" % fcc_check())
+    else:  # bond_order.py <run>.h5 [every]
+        print("snapshot  P/P_o       phi      Q6")
+        for k, p, phi, q in file_series(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 1):
+            print("%8d  %-10.4g  %.4f  %.3f" % (k, p, phi, q))
