@@ -43,7 +43,7 @@ from scipy.optimize import curve_fit
 from volume import DELTA_MAX, HERE, A_RADIUS, complete_cases, measures, read_snapshots
 
 sys.path.insert(0, os.path.join(HERE, "..", "lib"))
-from bond_order import bond_order_q6  # noqa: E402
+from bond_order import piston_q6  # noqa: E402
 
 PAPER_PHI_STAR = 0.643
 CASE_PREFIXES = ("fig8_", "fig5_")
@@ -60,11 +60,8 @@ SERIES_KEYS = ("pressure",) + tuple(VARIANTS) + ("mean_overlap", "frac_at_limit"
 FCC_Q6 = 0.575
 ORDERED_Q6 = 0.3  # the starts sit at 0.03-0.05, the jamming study's random packings at 0.04-0.14
 
-
-def global_q6(snapshot):
-    """Q6 of one snapshot: periodic in x and y, open along z (the pistons)."""
-    box = np.array([snapshot["box"][0], snapshot["box"][1], np.inf])
-    return bond_order_q6(snapshot["position"], box)[0]
+# "A limit detected" (README): phi changes by less than this over the last decade of P.
+LIMIT_CHANGE = 0.01
 
 
 def case_series(name):
@@ -72,7 +69,7 @@ def case_series(name):
     snaps = read_snapshots(name)[1:]
     rows = [measures(s) for s in snaps]
     out = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    out["Q6"] = np.array([global_q6(s) for s in snaps])
+    out["Q6"] = np.array([piston_q6(s["position"], s["box"]) for s in snaps])
     # The snapshot phi attribute is oedo's nominal phi: a consistency check of measures().
     phi_attr = np.array([s["phi"] for s in snaps])
     assert np.allclose(out["nominal"], phi_attr, rtol=1e-9), name
@@ -184,7 +181,7 @@ def tables(series):
             cells.append(f"{d[v][-1]:.4f} ({last_decade_change(d, v):+.4f})")
         out.append(f"| {name} | " + " | ".join(cells) + f" | {d['bulk'][-1] * SHRINK:.4f} | "
                    f"{d['mean_overlap'][-1] / DELTA_MAX:.2f} | {d['frac_at_limit'][-1]:.2f} | {d['Q6'][-1]:.3f} |")
-    with_limit = ["N256" not in n and last_decade_change(series[n], "nominal") < 0.01 for n in names]
+    with_limit = ["N256" not in n and last_decade_change(series[n], "nominal") < LIMIT_CHANGE for n in names]
     for label, keep in [("mean ± sd, all cases", [True] * len(names)),
                         ("mean ± sd, N >= 500", ["N256" not in n for n in names]),
                         ("mean ± sd, N >= 500 with a limit (nominal phi changes by < 0.01 over the last decade)", with_limit),
@@ -245,7 +242,7 @@ def tables(series):
         for v in ("nominal", "union"):
             # Only the runs with a limit ("detected": phi changed by less than 0.01 over the last
             # decade of P, README): one that still compacts fits phi* of 1 to 180.
-            limited = [n for n in big if last_decade_change(series[n], v) < 0.01]
+            limited = [n for n in big if last_decade_change(series[n], v) < LIMIT_CHANGE]
             if len(limited) < 2:
                 continue
             s = np.array([fits[(n, v)]["a100"]["phi_star"] for n in limited])

@@ -49,6 +49,11 @@ def fcc_check():
     return bond_order_q6(pos, np.full(3, 4 * a))
 
 
+def piston_q6(position, box):
+    """Global Q6 of a sediment between pistons: periodic in x and y (box[0], box[1]), open along z."""
+    return bond_order_q6(position, np.array([box[0], box[1], np.inf]))[0]
+
+
 def file_series(path, every=1):
     """(snapshot, P/P_o, phi, Q6) of an oedo run file, every `every`-th snapshot and the last; the
     box is periodic in x and y, open along z (pistons). Readable while a run writes the file."""
@@ -57,8 +62,7 @@ def file_series(path, every=1):
         keys = sorted(f["snapshots"].keys(), key=int)
         for k in keys[::every] + ([keys[-1]] if (len(keys) - 1) % every else []):
             g = f["snapshots"][k]
-            box = np.array([g.attrs["box"][0], g.attrs["box"][1], np.inf])
-            yield int(k), g.attrs.get("pressure", 0.0), g.attrs.get("phi", np.nan), bond_order_q6(g["position"][:], box)[0]
+            yield int(k), g.attrs.get("pressure", 0.0), g.attrs.get("phi", np.nan), piston_q6(g["position"][:], g.attrs["box"])
 
 
 if __name__ == "__main__":
