@@ -59,8 +59,9 @@ DEFAULT_LAMMPS = "fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-f
 OEDO_KINDS = {
     "newton": {"solver.kind": "newton"},
     "lbfgs": {"solver.kind": "lbfgs"},
+    "lbfgs-pre": {"solver.kind": "lbfgs", "solver.lbfgs_precondition_every": "100"},
     "lbfgs-newton": {"solver.kind": "newton", "solver.lbfgs_approach": "1e-6", "solver.lbfgs_approach_from": "0",
-                     "solver.lbfgs_approach_budget": "1e6"},
+                     "solver.lbfgs_approach_budget": "1e6", "solver.lbfgs_approach_precondition_every": "0"},
 }
 
 LAMMPS_INPUT = """\

@@ -54,6 +54,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   lo.tolerance = solver.tolerance;
   lo.max_evaluations = solver.max_evaluations;
   lo.memory = solver.lbfgs_memory;
+  lo.precondition_every = solver.lbfgs_precondition_every;
   if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
   if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
   // Far from equilibrium (a fresh sediment collapsing, relative residual 1e3-4e3) Newton's trust
@@ -78,6 +79,9 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     // bounds what the approach may cost before Newton takes over from the lowest state it found.
     lo.max_evaluations = static_cast<int>(
         std::clamp(std::ceil(solver.lbfgs_approach_budget * dofs.size), 1.0, double(solver.max_evaluations)));
+    // A fresh sediment's collapse, preconditioned by the Hessian: over seeds 1-10, 1.7x cheaper
+    // (bench/README.md), no budget exhausted where 4 of 10 did.
+    lo.precondition_every = solver.lbfgs_approach_precondition_every;
     // And it crawls from a state its line search left a hair from the hard limit, which Newton
     // leaves in a few dozen iterations: hand over there.
     lo.max_barrier_stiffening = kApproachBarrierStiffening;

@@ -329,6 +329,11 @@ std::vector<Parameter> make_registry() {
       "solver.lbfgs_memory", [](auto& s) -> auto& { return s.solver.lbfgs_memory; }, "1",
       "lbfgs (and Newton's L-BFGS approach): correction pairs kept", closed(1, 1000)));
   r.push_back(number(
+      "solver.lbfgs_precondition_every", [](auto& s) -> auto& { return s.solver.lbfgs_precondition_every; }, "1",
+      "lbfgs: 0 = no preconditioner; n = L-BFGS preconditioned by the Hessian of a run's start, refactorized "
+      "every n iterations (dearer than it saves on dense packings)",
+      closed(0, 1e9)));
+  r.push_back(number(
       "solver.max_passes", [](auto& s) -> auto& { return s.solver.max_passes; }, "1",
       "implicit solvers: minimize + bond pass cycles per pressure before giving up", closed(1, 1e9)));
   r.push_back(number(
@@ -350,6 +355,13 @@ std::vector<Parameter> make_registry() {
       "solver.lbfgs_approach_budget", [](auto& s) -> auto& { return s.solver.lbfgs_approach_budget; }, "1",
       "newton: L-BFGS evaluations per degree of freedom the approach may spend before Newton takes over",
       closed(0.01, 1e6)));
+  r.push_back(number(
+      "solver.lbfgs_approach_precondition_every", [](auto& s) -> auto& {
+        return s.solver.lbfgs_approach_precondition_every;
+      }, "1",
+      "newton: the L-BFGS approach preconditioned by the Hessian of a run's start, refactorized every this many "
+      "iterations (0 = not preconditioned)",
+      closed(0, 1e9)));
   r.push_back(flag(
       "solver.lbfgs_approach_after_bond_pass", [](auto& s) -> auto& { return s.solver.lbfgs_approach_after_bond_pass; },
       "newton: the L-BFGS approach also in a pressure's later passes, which start from an equilibrium plus the "

@@ -15,6 +15,8 @@
 #include <memory>
 #include <sstream>
 
+#include "cholmod_wrap.hpp"
+#include "hessian_preconditioner.hpp"
 #include "oedo/energy/core_law.hpp"
 #include "oedo/energy/rotation.hpp"
 
@@ -35,6 +37,8 @@ bool LbfgsOptions::is_valid(std::string* message) const {
   if (max_restarts < 0)
     return fail((out << "lbfgs.max_restarts = " << max_restarts << " must be >= 0", out.str()));
   if (stall_runs < 1) return fail((out << "lbfgs.stall_runs = " << stall_runs << " must be >= 1", out.str()));
+  if (precondition_every < 0)
+    return fail((out << "lbfgs.precondition_every = " << precondition_every << " must be >= 0", out.str()));
   if (!(max_barrier_stiffening >= 1.0))
     return fail((out << "lbfgs.max_barrier_stiffening = " << max_barrier_stiffening << " must be >= 1", out.str()));
   return true;
@@ -105,14 +109,14 @@ LbfgsObjective::LbfgsObjective(const State& reference, const DofMap& dofs, const
 
 State LbfgsObjective::state_at(const Eigen::VectorXd& u) const {
   State s = reference_;
-  apply_step(s, dofs_, scale_.cwiseProduct(u));
+  apply_step(s, dofs_, scale_.cwiseProduct(pre_ ? pre_->to_v(u) : u));
   return s;
 }
 
 LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   Point p;
   p.energy = std::numeric_limits<double>::infinity();
-  const Eigen::VectorXd step = scale_.cwiseProduct(u);
+  const Eigen::VectorXd step = scale_.cwiseProduct(pre_ ? pre_->to_v(u) : u);
   // Only the kinematics change between evaluations: copying them (not the pins, not the bonds)
   // keeps an evaluation O(N).
   work_.position = reference_.position;
@@ -144,6 +148,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   for (int r : dofs_.rotation)
     if (r >= 0) g.segment<3>(r) = left_jacobian(step.segment<3>(r)).transpose() * ev.gradient.segment<3>(r);
   p.gradient = scale_energy_ * scale_.cwiseProduct(g);
+  if (pre_) p.gradient = pre_->gradient_to_u(p.gradient);
   return p;
 }
 
@@ -167,6 +172,9 @@ struct Run {
   /// interaction has fallen below rescale_below, stop, so that the next run rescales from there.
   double rescale_below = 0.0, short_of_barrier = 0.0;
   bool rescale = false;
+  /// LbfgsOptions::precondition_every: stop after this many lowerings (0 = never).
+  int refresh_after = 0;
+  bool refresh = false;
 
   bool have_base = false;
   Eigen::VectorXd base_u, base_gradient;
@@ -186,7 +194,7 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
     return kInfeasibleValue;
   };
   // After our stop request PLIS still finishes its line search: answer without evaluating.
-  if (run.converged || run.nonfinite || run.rescale || !run.error.empty()) return refuse();
+  if (run.converged || run.nonfinite || run.rescale || run.refresh || !run.error.empty()) return refuse();
   if (run.evaluations >= run.max_evaluations) {
     nlopt_force_stop(run.opt);
     return refuse();
@@ -235,6 +243,10 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
       run.rescale = true;
       nlopt_force_stop(run.opt);
     }
+    if (run.refresh_after > 0 && run.lowered > run.refresh_after) {
+      run.refresh = true;
+      nlopt_force_stop(run.opt);
+    }
     // A run's first evaluation is its start, not an iteration (see summary.iterations).
     if (run.options->on_lower && run.lowered > 1) run.options->on_lower(p.residual.relative);
   }
@@ -245,6 +257,25 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
   }
   if (grad) std::copy(p.gradient.data(), p.gradient.data() + n, grad);
   return value;
+}
+
+bool objective_preconditioned(const std::unique_ptr<detail::HessianPreconditioner>& p) { return p && p->ok(); }
+
+/// The Hessian of the objective in its variables v (before preconditioning) at the reference,
+/// c S H S, factorized. Its rotation block omits the gradient's second-order chain term, as
+/// Newton's Hessian does: a preconditioner only needs to be close.
+std::unique_ptr<detail::HessianPreconditioner> make_preconditioner(const State& reference, const DofMap& dofs,
+                                                                   const Enthalpy& enthalpy,
+                                                                   const LbfgsObjective& objective) {
+  const Evaluation ev = enthalpy.evaluate(reference, dofs, Need::hessian);
+  Eigen::SparseMatrix<double> a = detail::upper_from_triplets(ev.triplets, dofs.size);
+  const Eigen::VectorXd& s = objective.variable_scale();
+  const double c = objective.energy_scale();
+  for (int col = 0; col < a.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it)
+      it.valueRef() *= c * s[it.row()] * s[it.col()];
+  // The objective's stiffest curvature is about 1 by its scaling (LbfgsObjective).
+  return std::make_unique<detail::HessianPreconditioner>(a, dofs.groups(), 1e-6, 1e6);
 }
 
 struct OptDeleter {
@@ -272,7 +303,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     return finish(Termination::failure, "the DofMap was not built for this state");
 
   State reference = state;
-  int runs = 0, idle_runs = 0;
+  int runs = 0, idle_runs = 0, refresh_runs = 0;
   // Grows 100-fold after each run that could not lower the enthalpy: PLIS's line search halves a
   // refused trial at most ten times, so its first trial must not be far too long.
   double stiffening = 1.0;
@@ -304,6 +335,16 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     }
     const double stiffness = stiffening * stiffest;
     LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness);
+    std::unique_ptr<detail::HessianPreconditioner> preconditioner;
+    if (options.precondition_every > 0) {
+      preconditioner = make_preconditioner(reference, dofs, enthalpy, objective);
+      ++summary.evaluations;
+      stats.factorizations += preconditioner->factorizations();
+      if (preconditioner->ok()) objective.precondition(preconditioner.get());
+    }
+    // What is left for NLopt once the start (and the preconditioner's Hessian) are paid for.
+    const int run_budget = options.max_evaluations - summary.evaluations;
+    if (run_budget < 1) break;
 
     std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(dofs.size)));
     if (!opt) return finish(Termination::failure, "nlopt_create failed");
@@ -316,11 +357,12 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     // 10 in its distance to the limit). Without, a pair started 1e-9 from the limit kept its 1e15
     // k_c scale and 200000 evaluations left the relative residual at 5.
     run.short_of_barrier = short_of_barrier;
+    if (objective_preconditioned(preconditioner)) run.refresh_after = options.precondition_every;
     if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
     nlopt_set_min_objective(opt.get(), callback, &run);
     nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
-    run.max_evaluations = budget - 1;
-    nlopt_set_maxeval(opt.get(), budget - 1);
+    run.max_evaluations = run_budget;
+    nlopt_set_maxeval(opt.get(), run_budget);
     // No NLopt tolerance: its only remaining own stops are line-search failure and its absolute
     // gradient test, which the scaling puts below our tolerance.
     nlopt_set_ftol_rel(opt.get(), 0.0);
@@ -355,6 +397,10 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     }
     // A rescale stop follows a lowering, so the run counts as progressed below.
     if (run.rescale) ++stats.rescales;
+    if (run.refresh) {
+      ++stats.refreshes;
+      ++refresh_runs;
+    }
     const bool progressed = run.lowered > 1;
     reference = objective.state_at(run.base_u);
     if (code == NLOPT_INVALID_ARGS || code == NLOPT_OUT_OF_MEMORY) {
@@ -364,7 +410,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     idle_runs = progressed ? 0 : idle_runs + 1;
     stiffening = progressed ? 1.0 : 100.0 * stiffening;
     if (summary.evaluations >= options.max_evaluations) break;
-    if (idle_runs >= options.stall_runs || runs > options.max_restarts) break;
+    if (idle_runs >= options.stall_runs || runs - refresh_runs > options.max_restarts) break;
   }
 
   state = reference;

@@ -30,9 +30,12 @@ export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"             # and CHOLMOD's OpenM
 PHI0=0.3          # random (overlapping) start
 P_QUENCH=1e-3     # quench pressure of stage 1 [P_o]
 MODEL="--set loading.model=bulk --set loading.box=iso --set bonds.mode=none --set core.hard_limit=false --set core.k_c=1
- --set solver.lbfgs_approach=1e-5 --set solver.lbfgs_approach_from=0 --set solver.lbfgs_approach_budget=1e6"
+ --set solver.lbfgs_approach=1e-5 --set solver.lbfgs_approach_from=0 --set solver.lbfgs_approach_budget=1e6
+ --set solver.lbfgs_approach_precondition_every=0"
 # (approach_from = 0, budget 1e6: the approach at every minimization, without limit, as the study was
-# run before session 6 made the approach conditional and budgeted by default)
+# run before session 6 made the approach conditional and budgeted by default; not preconditioned, as
+# it was run before session 15 added the preconditioner, which costs more than it saves on dense
+# packings: bench/README.md)
 CYCLE="--set pressure.P_1=1e-6 --set pressure.P_max=0.1 --set pressure.ratio=1.7782794100389228 --set pressure.unload=true"
 ORDER="N1000_s1 N256_s1 N256_s2 N256_s3 N1000_s2 N1000_s3 N256_s1_direct N1000_s4 N1000_s5 N256_s4 N256_s5 N256_s6 N256_s7 N256_s8"
 

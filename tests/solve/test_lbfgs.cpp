@@ -48,9 +48,9 @@ bool bonded_network(const State& s) {
   return true;
 }
 
-void expect_converges(State s, const Model& m, double pressure, const std::string& what) {
+LbfgsStatistics expect_converges(State s, const Model& m, double pressure, const std::string& what,
+                                 const LbfgsOptions& options = {}) {
   const DofMap dofs = DofMap::build(s, m);
-  LbfgsOptions options;
   LbfgsStatistics stats;
   const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, pressure), options, &stats);
   EXPECT_EQ(r.termination, Termination::converged) << what << ": " << r.message;
@@ -60,6 +60,7 @@ void expect_converges(State s, const Model& m, double pressure, const std::strin
   EXPECT_LE(r.evaluations, options.max_evaluations + 1) << what;
   EXPECT_FALSE(stats.nlopt_codes.empty()) << what;
   expect_feasible(s, m);
+  return stats;
 }
 
 TEST(LbfgsConverges, PistonRandomClusters) {
@@ -101,6 +102,33 @@ TEST(LbfgsConverges, BulkFixedBoxBondedRandomClusters) {
   const Model m = model_for(LoadingModel::bulk, BoxMode::fixed);
   for (std::uint64_t seed : {1u, 2u, 3u, 4u})
     expect_converges(testing::random_cluster(seed, m), m, m.P_o, "bulk fixed seed " + std::to_string(seed));
+}
+
+// The Hessian preconditioner (LbfgsOptions::precondition_every) on the same clusters: the same
+// convergence guarantees, with the preconditioner factorized and, every few iterations, refreshed.
+TEST(LbfgsPreconditioned, ConvergesOnEveryLoadingModel) {
+  LbfgsOptions options;
+  options.precondition_every = 5;
+  int refreshes = 0;
+  for (LoadingModel loading : {LoadingModel::piston, LoadingModel::bulk}) {
+    const Model m = model_for(loading);
+    for (double p : {0.1, 3.0})
+      for (std::uint64_t seed : {1u, 2u, 3u}) {
+        const std::string what = std::string(loading == LoadingModel::piston ? "piston" : "bulk fixed") +
+                                 " P/P_o " + std::to_string(p) + " seed " + std::to_string(seed);
+        const LbfgsStatistics stats = expect_converges(testing::random_cluster(seed, m), m, p * m.P_o, what, options);
+        EXPECT_GT(stats.factorizations, 0) << what;
+        refreshes += stats.refreshes;
+      }
+  }
+  EXPECT_GT(refreshes, 0) << "no run lasted past precondition_every: the refresh path is untested";
+  Model iso = model_for(LoadingModel::bulk, BoxMode::iso);
+  iso.bond_mode = BondMode::none;
+  for (std::uint64_t seed : {1u, 2u}) {
+    State s = testing::random_cluster(seed, iso, 16);
+    s.bonds = BondList(s.size(), s.pins_per_sphere);
+    expect_converges(s, iso, 0.1 * iso.P_o, "bulk iso seed " + std::to_string(seed), options);
+  }
 }
 
 TEST(LbfgsLimits, TinyBudgetReportsMaxIterations) {
@@ -236,6 +264,10 @@ TEST(LbfgsOptionsValidation, NamesTheField) {
   o.tolerance = -1;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("tolerance"), std::string::npos);
+  o = {};
+  o.precondition_every = -1;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("precondition_every"), std::string::npos);
 }
 
 }  // namespace

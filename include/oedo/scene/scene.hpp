@@ -75,6 +75,10 @@ struct Scene {
     int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
     int lbfgs_memory = 10;         ///< L-BFGS correction pairs (NLopt's vector storage)
+    /// lbfgs: 0 = diagonal scaling only; n > 0 = preconditioned by the Hessian of each run's start,
+    /// refactorized every n iterations (LbfgsOptions::precondition_every). Off by default: on dense
+    /// packings a factorization costs many evaluations (bench/README.md).
+    int lbfgs_precondition_every = 0;
     int max_passes = 500;        ///< minimize + bond pass cycles per pressure
     int threads = 1;             ///< threads for the bond and core terms; results depend on the count
     /// newton: L-BFGS first, down to this relative residual (0 = off), for the minimizations that
@@ -83,6 +87,9 @@ struct Scene {
     double lbfgs_approach = 1e-2;
     double lbfgs_approach_from = 100.0;
     double lbfgs_approach_budget = 5.0;
+    /// newton: the approach's preconditioner (as lbfgs_precondition_every). On by default: a fresh
+    /// sediment's network is sparse, its factorization cheap, and the collapse 1.7x cheaper.
+    int lbfgs_approach_precondition_every = 100;
     /// newton: the approach also in the passes after a pressure's first one. They start from an
     /// equilibrium plus the bonds one pass changed, which Newton settles in fewer iterations.
     bool lbfgs_approach_after_bond_pass = false;

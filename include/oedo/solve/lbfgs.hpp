@@ -17,6 +17,10 @@
 
 namespace oedo {
 
+namespace detail {
+class HessianPreconditioner;
+}
+
 struct LbfgsOptions {
   /// Stop as soon as an evaluated, feasible configuration has Residual::relative <= tolerance.
   double tolerance = 1e-10;
@@ -49,6 +53,11 @@ struct LbfgsOptions {
   /// Called with the relative residual of every state that lowers the enthalpy below a run's start
   /// (progress displays): once per counted iteration.
   std::function<void(double residual)> on_lower;
+  /// 0: NLopt sees the diagonally scaled variables alone. n > 0: each NLopt run also sees them
+  /// through the Hessian of its start (factorized, shifted until positive definite;
+  /// HessianPreconditioner), and a run stops after n lowering iterations so that the next one
+  /// refactorizes at its own start. Those stops do not count against max_restarts.
+  int precondition_every = 0;
 
   /// False (with the field, its value and the bound in *message) if an option is out of range.
   bool is_valid(std::string* message) const;
@@ -60,6 +69,8 @@ struct LbfgsStatistics {
   int infeasible_trials = 0;  ///< line-search trials refused (past the hard limit, box out of domain)
   int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
   int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
+  int refreshes = 0;  ///< runs stopped to refactorize the preconditioner (precondition_every)
+  int factorizations = 0;  ///< of the preconditioner, shifts included
 };
 
 /// Minimizes `enthalpy` over the dofs of `dofs` (built for `state`), starting from `state`, which
@@ -103,6 +114,9 @@ class LbfgsObjective {
   /// c (H(ref + S u) - h0): the objective for a given energy.
   double value(double energy, double h0) const { return scale_energy_ * (energy - h0); }
   State state_at(const Eigen::VectorXd& u) const;
+  /// From now on u is seen through p (not owned; nullptr: no preconditioner): x = S T u, df/du =
+  /// T' c S dH/dx. The Hessian p factorizes is that of f in v = T u, i.e. c S H S.
+  void precondition(detail::HessianPreconditioner* p) { pre_ = p; }
   int size() const { return dofs_.size; }
   const Model& model() const { return enthalpy_.model(); }
   const Eigen::VectorXd& variable_scale() const { return scale_; }
@@ -115,6 +129,7 @@ class LbfgsObjective {
   State work_;             ///< reference + S u of the last evaluation (pins and bonds shared in value)
   Eigen::VectorXd scale_;  ///< S, diagonal
   double scale_energy_;    ///< c
+  detail::HessianPreconditioner* pre_ = nullptr;
 };
 
 }  // namespace oedo
