@@ -391,7 +391,8 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
     return std::stoi(message.substr(in + 4));
   };
   // One pass from the fresh sediment: the approach runs, and stops at its budget (this first pass
-  // needs 2864 L-BFGS evaluations to reach 1e-2 without one, measured), then Newton converges.
+  // needs 932 L-BFGS evaluations to reach 1e-2 without one, 1451 without the preconditioner;
+  // measured in session 15), then Newton converges.
   for (const double budget : {1.0, 4.0}) {
     const Scene scene = with({"solver.max_passes=1", fmt::format("solver.lbfgs_approach_budget={}", budget)});
     const Model model = Model::from_scene(scene);
