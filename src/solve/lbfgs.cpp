@@ -1,7 +1,9 @@
 // L-BFGS through NLopt's C API (Luksan's PLIS as shipped in Debian's NLopt 2.7). NLopt only ever
-// sees scaled displacements from a reference state; between runs the reference moves to the best
-// point (rebase), so rotation vectors stay small and each run starts with a fresh memory. The
-// stop that counts is ours (relative residual, via nlopt_force_stop); NLopt's own stops restart.
+// sees scaled displacements from a reference state (optionally through the Hessian preconditioner,
+// LbfgsOptions::precondition_every); between runs the reference moves to the best point (rebase),
+// so rotation vectors stay small and each run starts with a fresh memory (and a fresh
+// preconditioner). The stop that counts is ours (relative residual, via nlopt_force_stop); NLopt's
+// own stops restart.
 #include "oedo/solve/lbfgs.hpp"
 
 #include <fmt/format.h>
@@ -259,8 +261,6 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
   return value;
 }
 
-bool objective_preconditioned(const std::unique_ptr<detail::HessianPreconditioner>& p) { return p && p->ok(); }
-
 /// The Hessian of the objective in its variables v (before preconditioning) at the reference,
 /// c S H S, factorized. Its rotation block omits the gradient's second-order chain term, as
 /// Newton's Hessian does: a preconditioner only needs to be close.
@@ -274,7 +274,10 @@ std::unique_ptr<detail::HessianPreconditioner> make_preconditioner(const State& 
   for (int col = 0; col < a.outerSize(); ++col)
     for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it)
       it.valueRef() *= c * s[it.row()] * s[it.col()];
-  // The objective's stiffest curvature is about 1 by its scaling (LbfgsObjective).
+  // The objective's stiffest curvature is about 1 by its scaling (LbfgsObjective). Through T,
+  // NLopt's own gradient test sees L^-1 of the scaled gradient and may fire earlier than
+  // LbfgsObjective's scaling intends; that only ends the run, which restarts like any NLopt stop:
+  // converged is still decided by our residual test alone.
   return std::make_unique<detail::HessianPreconditioner>(a, dofs.groups(), 1e-6, 1e6);
 }
 
@@ -357,7 +360,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     // 10 in its distance to the limit). Without, a pair started 1e-9 from the limit kept its 1e15
     // k_c scale and 200000 evaluations left the relative residual at 5.
     run.short_of_barrier = short_of_barrier;
-    if (objective_preconditioned(preconditioner)) run.refresh_after = options.precondition_every;
+    if (preconditioner && preconditioner->ok()) run.refresh_after = options.precondition_every;
     if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
     nlopt_set_min_objective(opt.get(), callback, &run);
     nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
@@ -395,7 +398,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       converged = true;
       break;
     }
-    // A rescale stop follows a lowering, so the run counts as progressed below.
+    // A rescale or refresh stop follows a lowering, so the run counts as progressed below.
     if (run.rescale) ++stats.rescales;
     if (run.refresh) {
       ++stats.refreshes;
