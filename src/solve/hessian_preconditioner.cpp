@@ -2,14 +2,13 @@
 
 namespace oedo::detail {
 
-HessianPreconditioner::HessianPreconditioner(const Eigen::SparseMatrix<double>& a, const std::vector<int>& group,
-                                             double min_shift, double max_shift) {
-  const int n = static_cast<int>(a.rows());
-  matrix_.update_pattern(a, group);
+HessianPreconditioner::HessianPreconditioner(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+                                             const std::vector<int>& group, double min_shift, double max_shift) {
+  const int n = static_cast<int>(h.rows());
+  matrix_.update_pattern(h, group);
   if (!factor_.analyze(matrix_.get())) return;
-  const std::vector<char> pinned(static_cast<std::size_t>(n), 0);
   for (double mu = min_shift; mu <= max_shift; mu *= 10.0) {
-    matrix_.fill(a, Eigen::VectorXd(), pinned, Eigen::VectorXd::Constant(n, mu));
+    matrix_.fill(h, scale, {}, Eigen::VectorXd::Constant(n, mu));
     ++factorizations_;
     const FactorStatus status = factor_.factorize(matrix_.get());
     if (status == FactorStatus::fatal) return;

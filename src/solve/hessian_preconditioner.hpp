@@ -6,7 +6,7 @@
 // metric instead of a scalar one. T costs two triangular solves per application.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
-#include <memory>
+#include <vector>
 
 #include "cholmod_wrap.hpp"
 
@@ -14,11 +14,12 @@ namespace oedo::detail {
 
 class HessianPreconditioner {
  public:
-  /// a: the upper triangle of the symmetric matrix to precondition (the objective's Hessian in the
-  /// variables v); group: DofMap::groups() of its dofs. Shifts a by mu I, from min_shift up by
-  /// tenfold steps, until it factorizes. ok() is false if no shift up to max_shift does.
-  HessianPreconditioner(const Eigen::SparseMatrix<double>& a, const std::vector<int>& group, double min_shift,
-                        double max_shift);
+  /// Preconditions A = S h S (S = diag(scale), or 1 if scale is empty; h's upper triangle is read):
+  /// the objective's Hessian in the variables v. group: DofMap::groups() of its dofs. Shifts A by
+  /// mu I, from min_shift up by tenfold steps, until it factorizes; ok() is false if no shift up to
+  /// max_shift does.
+  HessianPreconditioner(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+                        const std::vector<int>& group, double min_shift, double max_shift);
 
   bool ok() const { return ok_; }
   double shift() const { return mu_; }

@@ -262,23 +262,24 @@ double callback(unsigned n, const double* x, double* grad, void* data) {
 }
 
 /// The Hessian of the objective in its variables v (before preconditioning) at the reference,
-/// c S H S, factorized. Its rotation block omits the gradient's second-order chain term, as
-/// Newton's Hessian does: a preconditioner only needs to be close.
-std::unique_ptr<detail::HessianPreconditioner> make_preconditioner(const State& reference, const DofMap& dofs,
-                                                                   const Enthalpy& enthalpy,
+/// c S H S, from the reference's evaluation `at` (with its Hessian), factorized. Its rotation block
+/// omits the gradient's second-order chain term, as Newton's Hessian does: a preconditioner only
+/// needs to be close.
+std::unique_ptr<detail::HessianPreconditioner> make_preconditioner(const Evaluation& at, const DofMap& dofs,
                                                                    const LbfgsObjective& objective) {
-  const Evaluation ev = enthalpy.evaluate(reference, dofs, Need::hessian);
-  Eigen::SparseMatrix<double> a = detail::upper_from_triplets(ev.triplets, dofs.size);
+  Eigen::SparseMatrix<double> h = detail::upper_from_triplets(at.triplets, dofs.size);
+  // c S H S entry by entry (not through a scale sqrt(c) S, which rounds differently and, the
+  // fresh collapse being a branch point, would move every measured path).
   const Eigen::VectorXd& s = objective.variable_scale();
   const double c = objective.energy_scale();
-  for (int col = 0; col < a.outerSize(); ++col)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it)
+  for (int col = 0; col < h.outerSize(); ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(h, col); it; ++it)
       it.valueRef() *= c * s[it.row()] * s[it.col()];
   // The objective's stiffest curvature is about 1 by its scaling (LbfgsObjective). Through T,
   // NLopt's own gradient test sees L^-1 of the scaled gradient and may fire earlier than
   // LbfgsObjective's scaling intends; that only ends the run, which restarts like any NLopt stop:
   // converged is still decided by our residual test alone.
-  return std::make_unique<detail::HessianPreconditioner>(a, dofs.groups(), 1e-6, 1e6);
+  return std::make_unique<detail::HessianPreconditioner>(h, Eigen::VectorXd(), dofs.groups(), 1e-6, 1e6);
 }
 
 struct OptDeleter {
@@ -322,7 +323,9 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
                     fmt::format("the start state is infeasible: a periodic box length is not above {:.6g}, twice "
                                 "the reach of the neighbour searches",
                                 enthalpy.model().min_periodic_length()));
-    const Evaluation start = enthalpy.evaluate(reference, dofs, Need::value);
+    // With a preconditioner the start's evaluation also brings the Hessian it factorizes.
+    const Evaluation start =
+        enthalpy.evaluate(reference, dofs, options.precondition_every > 0 ? Need::hessian : Need::value);
     ++summary.evaluations;
     if (!start.feasible)
       return finish(Termination::failure, "the start state is infeasible: overlap " + sci(start.max_overlap) +
@@ -340,12 +343,11 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness);
     std::unique_ptr<detail::HessianPreconditioner> preconditioner;
     if (options.precondition_every > 0) {
-      preconditioner = make_preconditioner(reference, dofs, enthalpy, objective);
-      ++summary.evaluations;
+      preconditioner = make_preconditioner(start, dofs, objective);
       stats.factorizations += preconditioner->factorizations();
       if (preconditioner->ok()) objective.precondition(preconditioner.get());
     }
-    // What is left for NLopt once the start (and the preconditioner's Hessian) are paid for.
+    // What is left for NLopt once the start is paid for.
     const int run_budget = options.max_evaluations - summary.evaluations;
     if (run_budget < 1) break;
 

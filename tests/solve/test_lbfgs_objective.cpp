@@ -91,12 +91,9 @@ TEST_P(LbfgsObjectiveChain, PreconditionedGradientMatchesDirectionalDifferences)
     ClusterObjective c(m, seed);
     const DofMap& dofs = c.dofs;
     LbfgsObjective& f = c.f;
-    Eigen::SparseMatrix<double> a =
+    const Eigen::SparseMatrix<double> h =
         detail::upper_from_triplets(c.enthalpy.evaluate(c.s, dofs, Need::hessian).triplets, dofs.size);
-    for (int col = 0; col < a.outerSize(); ++col)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(a, col); it; ++it)
-        it.valueRef() *= f.energy_scale() * f.variable_scale()[it.row()] * f.variable_scale()[it.col()];
-    detail::HessianPreconditioner pre(a, dofs.groups(), 1e-6, 1e6);
+    detail::HessianPreconditioner pre(h, std::sqrt(f.energy_scale()) * f.variable_scale(), dofs.groups(), 1e-6, 1e6);
     ASSERT_TRUE(pre.ok());
     f.precondition(&pre);
 
@@ -144,7 +141,7 @@ TEST(HessianPreconditioner, WhitensTheMatrixItFactorizes) {
     const double lambda_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(dense).eigenvalues()[0];
     dense += (lowest - lambda_min) * Eigen::MatrixXd::Identity(n, n);
     const Eigen::SparseMatrix<double> a = dense.triangularView<Eigen::Upper>().toDenseMatrix().sparseView();
-    detail::HessianPreconditioner pre(a, group, 1e-12, 1e6);
+    detail::HessianPreconditioner pre(a, Eigen::VectorXd(), group, 1e-12, 1e6);
     ASSERT_TRUE(pre.ok());
     if (lowest > 0) {
       EXPECT_EQ(pre.shift(), 1e-12);
