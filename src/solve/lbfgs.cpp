@@ -347,9 +347,8 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       stats.factorizations += preconditioner->factorizations();
       if (preconditioner->ok()) objective.precondition(preconditioner.get());
     }
-    // What is left for NLopt once the start is paid for.
+    // What is left for NLopt once the start is paid for (at least 1: budget > 1 above).
     const int run_budget = options.max_evaluations - summary.evaluations;
-    if (run_budget < 1) break;
 
     std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(dofs.size)));
     if (!opt) return finish(Termination::failure, "nlopt_create failed");
