@@ -17,6 +17,7 @@
 #include "oedo/run/pressure_protocol.hpp"
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/blas_library.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 
 namespace {
 
@@ -65,6 +66,7 @@ Outcome compact(const oedo::Scene& scene) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  oedo::keep_freed_heap_memory();
   CLI::App app{"oedo compaction benchmark: time per pressure step and in total, per solver"};
   std::string file, solvers = "newton,lbfgs";
   std::vector<std::string> overrides;

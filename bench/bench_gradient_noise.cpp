@@ -20,6 +20,7 @@
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 #include "solve/roundoff_floor.hpp"
 #include "snapshot_list.hpp"
 
@@ -53,6 +54,7 @@ double quantile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  oedo::keep_freed_heap_memory();
   CLI::App app{"oedo gradient noise: measured rounding of the residual force against Newton's floor estimate"};
   std::string from, snapshots = "1,-1";
   int shifts = 6, listed = 20;

@@ -19,6 +19,7 @@
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/newton.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 #include "solve/cholmod_wrap.hpp"
 #include "snapshot_list.hpp"
 
@@ -149,6 +150,7 @@ void print(const Row& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  oedo::keep_freed_heap_memory();
   CLI::App app{"oedo kernel benchmark: evaluations, assembly and CHOLMOD on real configurations"};
   std::string file, from;
   std::vector<std::string> overrides;

@@ -15,6 +15,7 @@
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/blas_library.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 #include "snapshot_list.hpp"
 
 namespace {
@@ -28,6 +29,7 @@ double cpu_seconds() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  oedo::keep_freed_heap_memory();
   CLI::App app{"oedo Newton benchmark: one minimization per snapshot, at the run's next pressure"};
   std::string from, snapshots = "0,20,40";
   app.add_option("--from", from, "an oedo run output")->required();

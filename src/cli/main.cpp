@@ -10,8 +10,10 @@
 #include "oedo/scene/errors.hpp"
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/version.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 
 int main(int argc, char** argv) {
+  oedo::keep_freed_heap_memory();
   CLI::App app{"oedo: quasistatic compaction of colloidal aggregates under uniaxial pressure"};
   app.set_version_flag("--version", std::function<std::string()>([] {
                          return std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_library();
