@@ -7,9 +7,9 @@
 namespace oedo {
 
 Eigen::SparseMatrix<double> Evaluation::hessian(int n_dofs) const {
-  Eigen::SparseMatrix<double> h(n_dofs, n_dofs);
-  h.setFromTriplets(triplets.begin(), triplets.end());
-  return h;
+  Eigen::SparseMatrix<double> upper(n_dofs, n_dofs);
+  upper.setFromTriplets(triplets.begin(), triplets.end());
+  return upper.selfadjointView<Eigen::Upper>();
 }
 
 Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need) const {

@@ -29,7 +29,8 @@ void BarrierDuals::add_correction(const std::vector<BarrierContact>& contacts,
     const double extra = excess(c);
     if (extra == 0.0) continue;
     for (int a = 0; a < c.terms; ++a)
-      for (int b = 0; b < c.terms; ++b) triplets.emplace_back(c.dof[a], c.dof[b], extra * c.weight[a] * c.weight[b]);
+      for (int b = 0; b < c.terms; ++b)
+        if (c.dof[a] <= c.dof[b]) triplets.emplace_back(c.dof[a], c.dof[b], extra * c.weight[a] * c.weight[b]);
   }
 }
 

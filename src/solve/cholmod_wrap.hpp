@@ -81,9 +81,9 @@ class CholmodFactor {
   cholmod_factor* l_ = nullptr;
 };
 
-/// Sums the triplets on and above the diagonal into a compressed n x n upper triangle (rows
-/// sorted): half the work of Eigen's setFromTriplets on both triangles, which dominated an
-/// iteration's own cost. Use it through selfadjointView<Eigen::Upper>().
+/// Sums the triplets on and above the diagonal (all of an Evaluation's) into a compressed n x n
+/// upper triangle (rows sorted); any below it are skipped. Use it through
+/// selfadjointView<Eigen::Upper>().
 Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n);
 
 /// The upper triangle of a symmetric n x n matrix, stored for CHOLMOD, whose pattern is the union

@@ -57,8 +57,9 @@ Eigen::VectorXd roundoff_floor(const State& state, const DofMap& dofs, const Eva
     const int r = static_cast<int>(t.row()), s = static_cast<int>(t.col());
     if (r == s) {
       stiffness[r] += std::abs(t.value());
-    } else if (coordinate[r].axis >= 0) {  // both triangles are stored: (s, r) comes as its own triplet
-      reach[r] = std::max(reach[r], partner_magnitude(coordinate[r].axis, s));
+    } else {  // the upper triangle only: the coupling counts for both dofs
+      if (coordinate[r].axis >= 0) reach[r] = std::max(reach[r], partner_magnitude(coordinate[r].axis, s));
+      if (coordinate[s].axis >= 0) reach[s] = std::max(reach[s], partner_magnitude(coordinate[s].axis, r));
     }
   }
 

@@ -191,7 +191,8 @@ TEST(Newton, RandomFrictionlessPackingWithRattlers) {
       const Evaluation ev = Enthalpy(m, 0.1 * m.P_o).evaluate(s, dofs, Need::hessian);
       std::vector<int> touching(s.size(), 0);
       for (const auto& t : ev.triplets)
-        if (t.row() != t.col() && t.row() < 3 * s.size() && t.col() < 3 * s.size()) touching[t.row() / 3] = 1;
+        if (t.row() != t.col() && t.row() < 3 * s.size() && t.col() < 3 * s.size())
+          touching[t.row() / 3] = touching[t.col() / 3] = 1;
       int rattlers = 0;
       for (int k : touching) rattlers += k ? 0 : 1;
       EXPECT_GE(stats.near_zero_modes, 3 * rattlers) << r.message;

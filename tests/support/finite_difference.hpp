@@ -29,9 +29,9 @@ inline Derivatives evaluate(const EnergyFunction& f, const State& s, const DofMa
   d.value = f(s, out);
   if (need != Need::value) d.gradient = out.gradient;
   if (need == Need::hessian) {
-    Eigen::SparseMatrix<double> h(dofs.size, dofs.size);
-    h.setFromTriplets(out.triplets.begin(), out.triplets.end());
-    d.hessian = Eigen::MatrixXd(h);
+    Eigen::SparseMatrix<double> upper(dofs.size, dofs.size);
+    upper.setFromTriplets(out.triplets.begin(), out.triplets.end());
+    d.hessian = Eigen::MatrixXd(Eigen::SparseMatrix<double>(upper.selfadjointView<Eigen::Upper>()));
   }
   return d;
 }

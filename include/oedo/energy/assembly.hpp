@@ -1,7 +1,10 @@
 #pragma once
 // The one place that knows global dof indices: local kernels hand over a value, a gradient and a
 // Hessian over their stencil, with the global index of each local variable (-1 = not a dof), and
-// this scatters them into the global gradient and the Hessian's triplets (both triangles).
+// this scatters them into the global gradient and the Hessian's triplets. Only the upper triangle
+// (row <= col) is stored: the solvers factorize it alone, and the lower half doubled the triplets
+// every Hessian evaluation writes and the conversion to a matrix reads (Evaluation::hessian
+// mirrors it for a caller that wants both).
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <vector>
@@ -25,7 +28,7 @@ struct Assembly {
     for (int a = 0; a < n; ++a) {
       if (index[a] < 0) continue;
       for (int b = 0; b < n; ++b)
-        if (index[b] >= 0 && h(a, b) != 0.0) triplets.emplace_back(index[a], index[b], h(a, b));
+        if (index[b] >= index[a] && h(a, b) != 0.0) triplets.emplace_back(index[a], index[b], h(a, b));
     }
   }
 
@@ -34,26 +37,29 @@ struct Assembly {
   void add_vector(int row, const Eigen::Vector3d& g) {
     if (row >= 0) gradient.segment<3>(row) += g;
   }
+  /// Callers add both (row, col) and (col, row) blocks; the entries below the diagonal are dropped.
   void add_block(int row, int col, const Eigen::Matrix3d& h) {
-    if (row < 0 || col < 0) return;
+    if (row < 0 || col < 0 || row > col + 2) return;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
-        if (h(a, b) != 0.0) triplets.emplace_back(row + a, col + b, h(a, b));
+        if (row + a <= col + b && h(a, b) != 0.0) triplets.emplace_back(row + a, col + b, h(a, b));
   }
-  /// A 3-vector column at (row..row+2, col) and its transpose at (col, row..row+2).
+  /// A 3-vector column at (row..row+2, col) and its transpose at (col, row..row+2): of each pair,
+  /// the entry on or above the diagonal (both on it).
   void add_column(int row, int col, const Eigen::Vector3d& v) {
     if (row < 0 || col < 0) return;
     for (int a = 0; a < 3; ++a)
       if (v[a] != 0.0) {
-        triplets.emplace_back(row + a, col, v[a]);
-        triplets.emplace_back(col, row + a, v[a]);
+        if (row + a <= col) triplets.emplace_back(row + a, col, v[a]);
+        if (col <= row + a) triplets.emplace_back(col, row + a, v[a]);
       }
   }
   void add_gradient(int row, double v) {
     if (row >= 0) gradient[row] += v;
   }
+  /// Dropped below the diagonal, like add_block.
   void add_entry(int row, int col, double v) {
-    if (row >= 0 && col >= 0 && v != 0.0) triplets.emplace_back(row, col, v);
+    if (row >= 0 && row <= col && v != 0.0) triplets.emplace_back(row, col, v);
   }
 
   /// Adds another assembly of the same dofs (a thread's part), after this one's triplets.
@@ -68,7 +74,7 @@ struct Assembly {
 
   Need need;
   Eigen::VectorXd gradient;
-  std::vector<Eigen::Triplet<double>> triplets;
+  std::vector<Eigen::Triplet<double>> triplets;  ///< the Hessian's upper triangle, duplicates to be summed
 };
 
 }  // namespace oedo

@@ -26,7 +26,7 @@ struct EnergyParts {
 struct Evaluation {
   EnergyParts energy;
   Eigen::VectorXd gradient;                      ///< empty for Need::value
-  std::vector<Eigen::Triplet<double>> triplets;  ///< Hessian, both triangles, for Need::hessian
+  std::vector<Eigen::Triplet<double>> triplets;  ///< Hessian, upper triangle (row <= col), for Need::hessian
   bool feasible = true;  ///< false past the core's hard limit or with a box outside Model::box_in_domain
   double max_overlap = 0.0;                      ///< largest pair or wall overlap
   int contacts = 0;                              ///< overlapping pairs

@@ -185,7 +185,7 @@ struct Inertia {
 /// positive stay -1). At a minimum the latter is one supernodal LL^T, about a tenth of the cost.
 enum class InertiaCount { all, negative };
 
-/// hessian: symmetric, of which the upper triangle is read (Evaluation::hessian's both triangles
+/// hessian: symmetric, of which the upper triangle is read (Evaluation::hessian's full matrix
 /// will do); pinned: empty or one flag per row.
 /// If negative_direction is given and negative > 0, it receives v with v^T H v < 0 (zero on
 /// pinned rows), from the most negative pivot: v = S P^T L^-T e_k.
