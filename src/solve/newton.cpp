@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "barrier_duals.hpp"
+#include "certification.hpp"
 #include "cholmod_wrap.hpp"
 #include "roundoff_floor.hpp"
 #include "oedo/solve/newton.hpp"
@@ -211,6 +212,9 @@ class Solver {
   Eigen::SparseMatrix<double> step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const;
   /// The barrier duals start over at state_ (estimates = the present forces).
   void restart_duals();
+  /// The inertia of the final Hessian h (hessian_inertia's, direction included); at a minimum whose
+  /// zero modes are not counted, from one factorization on Newton's own analysed pattern.
+  Inertia inertia_of(const Eigen::SparseMatrix<double>& h, Eigen::VectorXd* direction);
   void reserve_near_contacts();
   MinimizeSummary finish(Termination t, std::string message, bool certify);
 
@@ -304,6 +308,33 @@ Eigen::SparseMatrix<double> Solver::step_hessian(Evaluation& ev, const std::vect
   Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev.triplets, n_);
   ev.triplets.resize(own);
   return h;
+}
+
+Inertia Solver::inertia_of(const Eigen::SparseMatrix<double>& h, Eigen::VectorXd* direction) {
+  const std::vector<char> pinned = pin_translations(h, dofs_);
+  // hessian_inertia analyses the pattern afresh, which cost more than the factorization itself:
+  // at N = 8000 a certification took 0.66 s against 0.28 s for a Newton factorization. Newton's
+  // pattern holds h's (or grows to), and its analysis is done, so the usual outcome (no negative
+  // eigenvalue) costs one factorization here; anything else goes to hessian_inertia.
+  if (inertia_count() == InertiaCount::negative) {
+    bool analyzed = factor_.analyzed();
+    if (matrix_.update_pattern(h, group_, reserved_)) {
+      ++statistics.analyses;
+      analyzed = factor_.analyze(matrix_.get());
+    }
+    if (analyzed) {
+      matrix_.fill(h, detail::inertia_scale(h, pinned, opt_.certify_floor), pinned,
+                   Eigen::VectorXd::Constant(n_, opt_.certify_shift));
+      if (factor_.factorize(matrix_.get()) == detail::FactorStatus::ok) {
+        Inertia out;
+        out.ok = true;
+        out.negative = 0;
+        out.message = detail::no_negative_eigenvalue_message(opt_.certify_shift);
+        return out;
+      }
+    }
+  }
+  return hessian_inertia(h, opt_.certify_shift, pinned, opt_.certify_floor, direction, inertia_count());
 }
 
 Solver::Outcome Solver::newton_step() {
@@ -592,8 +623,7 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
   if (certify && n_ > 0) {
     if (!inertia_.ok) {
       const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
-      inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, nullptr,
-                                 inertia_count());
+      inertia_ = inertia_of(h, nullptr);
     }
     if (inertia_.ok) {
       s.negative_modes = inertia_.negative;
@@ -694,8 +724,7 @@ MinimizeSummary Solver::run() {
       Eigen::VectorXd direction;
       if (n_ > 0) {
         const Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev_.triplets, n_);
-        inertia_ = hessian_inertia(h, opt_.certify_shift, pin_translations(h, dofs_), opt_.certify_floor, &direction,
-                                   inertia_count());
+        inertia_ = inertia_of(h, &direction);
       }
       if (inertia_.ok && inertia_.negative > 0 && statistics.saddle_escapes < opt_.max_saddle_escapes &&
           iterations_ < opt_.max_iterations && escape_saddle(direction)) {

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cholmod_wrap.hpp"
+#include "certification.hpp"
 #include "oedo/solve/newton.hpp"
 
 namespace oedo {
@@ -65,6 +66,36 @@ struct Factorization {
 
 }  // namespace
 
+namespace detail {
+
+Eigen::VectorXd inertia_scale(const Eigen::SparseMatrix<double>& hessian, const std::vector<char>& pinned,
+                              double floor) {
+  const int n = static_cast<int>(hessian.rows());
+  Eigen::VectorXd diag(n);
+  std::vector<double> nonzero;
+  for (int d = 0; d < n; ++d) {
+    diag[d] = std::abs(hessian.coeff(d, d));
+    if ((pinned.empty() || !pinned[d]) && diag[d] > 0.0) nonzero.push_back(diag[d]);
+  }
+  double typical = 1.0;
+  if (!nonzero.empty()) {
+    auto mid = nonzero.begin() + nonzero.size() / 2;
+    std::nth_element(nonzero.begin(), mid, nonzero.end());
+    typical = *mid;
+  }
+  // Round-off in H is absolute (of order u times the typical stiffness): scaling a dof by its own
+  // diagonal when that is itself round-off would turn noise into eigenvalues of order one.
+  Eigen::VectorXd scale(n);
+  for (int d = 0; d < n; ++d) scale[d] = 1.0 / std::sqrt(std::max(diag[d], floor * typical));
+  return scale;
+}
+
+std::string no_negative_eigenvalue_message(double shift) {
+  return fmt::format("no negative eigenvalue (Jacobi scale, threshold {:.3g}; near-zero ones not counted)", shift);
+}
+
+}  // namespace detail
+
 Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift, const std::vector<char>& pinned,
                         double floor, Eigen::VectorXd* negative_direction, InertiaCount count) {
   Inertia out;
@@ -82,22 +113,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   auto is_pinned = [&](int d) { return !pinned.empty() && pinned[d]; };
   int n_pinned = 0;
   for (char p : pinned) n_pinned += p ? 1 : 0;
-  Eigen::VectorXd diag(n);
-  std::vector<double> nonzero;
-  for (int d = 0; d < n; ++d) {
-    diag[d] = std::abs(hessian.coeff(d, d));
-    if (!is_pinned(d) && diag[d] > 0.0) nonzero.push_back(diag[d]);
-  }
-  double typical = 1.0;
-  if (!nonzero.empty()) {
-    auto mid = nonzero.begin() + nonzero.size() / 2;
-    std::nth_element(nonzero.begin(), mid, nonzero.end());
-    typical = *mid;
-  }
-  // Round-off in H is absolute (of order u times the typical stiffness): scaling a dof by its own
-  // diagonal when that is itself round-off would turn noise into eigenvalues of order one.
-  Eigen::VectorXd scale(n);
-  for (int d = 0; d < n; ++d) scale[d] = 1.0 / std::sqrt(std::max(diag[d], floor * typical));
+  const Eigen::VectorXd scale = detail::inertia_scale(hessian, pinned, floor);
   std::vector<int> group(n);
   for (int d = 0; d < n; ++d) group[d] = d;
 
@@ -126,8 +142,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   if (no_negative && count == InertiaCount::negative) {
     out.ok = true;
     out.negative = 0;
-    out.message = fmt::format("no negative eigenvalue (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
-                              shift);
+    out.message = detail::no_negative_eigenvalue_message(shift);
     return out;
   }
   if (no_near_zero) {

@@ -96,6 +96,26 @@ TEST(NewtonSaddle, ReportsTheSaddleWhenNotAllowedToLeave) {
   EXPECT_EQ(negative, 4);
 }
 
+// Without the zero-mode count (a compaction's passes) Newton certifies on its own factorization and
+// leaves anything but "no negative eigenvalue" to hessian_inertia: the same verdicts either way.
+TEST(NewtonSaddle, CertificationWithoutTheZeroModeCountGivesTheSameVerdicts) {
+  for (const bool count : {true, false}) {
+    SCOPED_TRACE(count ? "zero modes counted" : "zero modes not counted");
+    NewtonOptions options;
+    options.count_zero_modes = count;
+    Column near = column(1e-4);
+    const DofMap near_dofs = DofMap::build(near.state, near.model);
+    expect_single_layer(near, minimize_newton(near.state, near_dofs, Enthalpy(near.model, near.pressure), options));
+
+    options.max_saddle_escapes = 0;
+    Column on = column(0.0);
+    const DofMap on_dofs = DofMap::build(on.state, on.model);
+    const MinimizeSummary r = minimize_newton(on.state, on_dofs, Enthalpy(on.model, on.pressure), options);
+    EXPECT_FALSE(r.certified) << r.message;
+    EXPECT_EQ(r.negative_modes, 4) << r.message;
+  }
+}
+
 Eigen::SparseMatrix<double> sparse(const Eigen::MatrixXd& m) { return m.sparseView(); }
 
 /// Symmetric 4 x 4 with exactly one eigenvalue below -0.1 and the others above 0.1.
