@@ -21,6 +21,7 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
     return ev;
   }
   Assembly out(dofs.size, need);
+  if (need == Need::hessian) out.triplets.reserve(expected_triplets_ + expected_triplets_ / 8);
   ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
   const CoreResult core = add_core_energy(state, dofs, model_, out, &contacts_.candidates(state), threads_);
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);
@@ -32,6 +33,7 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
   ev.wall_contacts = walls.contacts;
   ev.feasible = std::isfinite(ev.energy.core) && std::isfinite(ev.energy.walls);
   ev.gradient = std::move(out.gradient);
+  if (need == Need::hessian) expected_triplets_ = out.triplets.size();
   ev.triplets = std::move(out.triplets);
   return ev;
 }

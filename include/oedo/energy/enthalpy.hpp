@@ -85,6 +85,10 @@ class Enthalpy {
   int threads_;
   mutable ContactList contacts_;  // caches: evaluate() stays a function of the state alone
   mutable BondGroups bond_groups_;
+  /// Triplets of the last Hessian evaluation: the next one reserves that many (and an eighth more)
+  /// instead of growing its vector by doubling. At N = 8000 the growth (copies of a vector of tens
+  /// of megabytes, fresh pages each time) was a fifth of a Newton pass (bench/README.md).
+  mutable std::size_t expected_triplets_ = 0;
 };
 
 }  // namespace oedo
