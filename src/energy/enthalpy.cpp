@@ -12,6 +12,10 @@ Eigen::SparseMatrix<double> Evaluation::hessian(int n_dofs) const {
   return upper.selfadjointView<Eigen::Upper>();
 }
 
+void Enthalpy::recycle(Evaluation&& done) const {
+  if (done.triplets.capacity() > spare_triplets_.capacity()) spare_triplets_ = std::move(done.triplets);
+}
+
 Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need) const {
   Evaluation ev;
   // Below twice the reach of the neighbour searches the minimum image is not unique: outside the
@@ -21,7 +25,11 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
     return ev;
   }
   Assembly out(dofs.size, need);
-  if (need == Need::hessian) out.triplets.reserve(expected_triplets_ + expected_triplets_ / 8);
+  if (need == Need::hessian) {
+    out.triplets = std::move(spare_triplets_);
+    out.triplets.clear();
+    out.triplets.reserve(expected_triplets_ + expected_triplets_ / 8);
+  }
   ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
   const CoreResult core = add_core_energy(state, dofs, model_, out, &contacts_.candidates(state), threads_);
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);

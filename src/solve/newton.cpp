@@ -284,6 +284,7 @@ void Solver::accept(Evaluation&& ev, const Eigen::VectorXd* step) {
   std::swap(state_.orientation, trial_.orientation);
   std::swap(state_.walls, trial_.walls);
   std::swap(state_.box, trial_.box);
+  enthalpy_.recycle(std::move(ev_));
   ev_ = std::move(ev);
   ++iterations_;
   if (opt_.barrier_duals) {

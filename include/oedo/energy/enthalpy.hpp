@@ -64,6 +64,10 @@ class Enthalpy {
         contacts_(2.0 * model.a, kContactSkin * 2.0 * model.a) {}
 
   Evaluation evaluate(const State& state, const DofMap& dofs, Need need) const;
+  /// Hands back an evaluation the caller is done with: the next Hessian evaluation writes its
+  /// triplets into that storage, already mapped, instead of fresh pages (at N = 8000 a Hessian's
+  /// triplets take tens of megabytes, above the size glibc serves from its heap).
+  void recycle(Evaluation&& done) const;
   /// NearContacts at `state`, from a cell list: a function of the state alone. Empty pairs when a
   /// periodic length is not above 2 (2a + margin).
   NearContacts near_contacts(const State& state, double margin) const;
@@ -89,6 +93,7 @@ class Enthalpy {
   /// instead of growing its vector by doubling. At N = 8000 the growth (copies of a vector of tens
   /// of megabytes, fresh pages each time) was a fifth of a Newton pass (bench/README.md).
   mutable std::size_t expected_triplets_ = 0;
+  mutable std::vector<Eigen::Triplet<double>> spare_triplets_;
 };
 
 }  // namespace oedo
