@@ -18,9 +18,9 @@
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/heap_tuning.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
-#include "oedo/solve/heap_tuning.hpp"
 #include "solve/roundoff_floor.hpp"
 #include "snapshot_list.hpp"
 

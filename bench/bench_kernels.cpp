@@ -18,8 +18,8 @@
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/blas_library.hpp"
-#include "oedo/solve/newton.hpp"
 #include "oedo/solve/heap_tuning.hpp"
+#include "oedo/solve/newton.hpp"
 #include "solve/cholmod_wrap.hpp"
 #include "snapshot_list.hpp"
 

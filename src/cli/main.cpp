@@ -9,8 +9,8 @@
 #include "commands.hpp"
 #include "oedo/scene/errors.hpp"
 #include "oedo/solve/blas_library.hpp"
-#include "oedo/version.hpp"
 #include "oedo/solve/heap_tuning.hpp"
+#include "oedo/version.hpp"
 
 int main(int argc, char** argv) {
   oedo::keep_freed_heap_memory();

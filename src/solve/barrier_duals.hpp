@@ -27,8 +27,9 @@ class BarrierDuals {
 
   /// Starts over at `contacts` (the state a step starts from) with lambda = force.
   void reset(const std::vector<BarrierContact>& contacts);
-  /// Adds to `triplets` (upper triangle, as Assembly stores it) (lambda - force)+ / gap g g^T for every contact, g the
-  /// gradient of its overlap; contacts without an estimate (new to the barrier) add nothing.
+  /// Adds to `triplets` (the upper triangle, as Assembly stores it) (lambda - force)+ / gap g g^T
+  /// for every contact, g the gradient of its overlap; contacts without an estimate (new to the
+  /// barrier) add nothing.
   void add_correction(const std::vector<BarrierContact>& contacts, std::vector<Eigen::Triplet<double>>& triplets) const;
   /// After a step from the contacts last passed to reset / advance, along the Newton step `full`
   /// (of which some fraction was taken), to the state whose contacts are `now`.

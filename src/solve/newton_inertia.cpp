@@ -11,8 +11,8 @@
 #include <cmath>
 #include <string>
 
-#include "cholmod_wrap.hpp"
 #include "certification.hpp"
+#include "cholmod_wrap.hpp"
 #include "oedo/solve/newton.hpp"
 
 namespace oedo {
