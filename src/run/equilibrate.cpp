@@ -93,7 +93,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   o.tolerance = solver.tolerance;
   o.max_iterations = solver.max_iterations;
   o.barrier_duals = solver.barrier_duals;
-  o.count_zero_modes = false;  // equilibrate counts them once, after the pass that changed nothing
+  o.count_zero_modes = false;  // counted once, after the pass that changed nothing (equilibrate)
   if (progress.listening()) {
     o.on_accept = [&](const State& now, const Evaluation& ev) {
       progress.iteration(measure_residual(ev.gradient, dofs, residual_scales(now, model, pressure)).relative);
@@ -163,9 +163,11 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
       if (!pass.changed() && !slab_changed) {
         r.settled = r.last.termination == Termination::converged;
         r.message = r.last.message;
+        // The last pass's certification counted them when none is near zero (the usual minimum).
         if (solver.kind == SolverKind::newton) {
-          r.last.zero_modes =
-              count_zero_modes(state, DofMap::build(state, model), Enthalpy(model, pressure, solver.threads), {});
+          if (r.last.zero_modes < 0)
+            r.last.zero_modes =
+                count_zero_modes(state, DofMap::build(state, model), Enthalpy(model, pressure, solver.threads), {});
           r.message += fmt::format("; zero modes: {}", r.last.zero_modes);
         }
         break;

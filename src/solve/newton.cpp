@@ -315,8 +315,11 @@ Inertia Solver::inertia_of(const Eigen::SparseMatrix<double>& h, Eigen::VectorXd
   const std::vector<char> pinned = pin_translations(h, dofs_);
   // hessian_inertia analyses the pattern afresh, which cost more than the factorization itself:
   // at N = 8000 a certification took 0.66 s against 0.28 s for a Newton factorization. Newton's
-  // pattern holds h's (or grows to), and its analysis is done, so the usual outcome (no negative
-  // eigenvalue) costs one factorization here; anything else goes to hessian_inertia.
+  // pattern holds h's (or grows to), and its analysis is done, so the usual outcomes cost one or two
+  // factorizations here; anything else goes to hessian_inertia. S H S - shift I goes first: where
+  // it exists there is no eigenvalue below +shift, so the minimum is certified and its zero modes
+  // are counted (the pinned ones alone) at once, which saves the caller that defers the count
+  // (equilibrate) its own analysis and factorizations at the usual minimum.
   if (inertia_count() == InertiaCount::negative) {
     bool analyzed = factor_.analyzed();
     if (matrix_.update_pattern(h, group_, reserved_)) {
@@ -324,12 +327,22 @@ Inertia Solver::inertia_of(const Eigen::SparseMatrix<double>& h, Eigen::VectorXd
       analyzed = factor_.analyze(matrix_.get());
     }
     if (analyzed) {
-      matrix_.fill(h, detail::inertia_scale(h, pinned, opt_.certify_floor), pinned,
-                   Eigen::VectorXd::Constant(n_, opt_.certify_shift));
-      if (factor_.factorize(matrix_.get()) == detail::FactorStatus::ok) {
-        Inertia out;
+      const Eigen::VectorXd scale = detail::inertia_scale(h, pinned, opt_.certify_floor);
+      auto positive_definite = [&](double sigma) {
+        matrix_.fill(h, scale, pinned, Eigen::VectorXd::Constant(n_, sigma));
+        return factor_.factorize(matrix_.get()) == detail::FactorStatus::ok;
+      };
+      Inertia out;
+      out.negative = 0;
+      if (positive_definite(-opt_.certify_shift)) {
         out.ok = true;
-        out.negative = 0;
+        out.near_zero = 0;
+        out.positive = n_ - static_cast<int>(std::count(pinned.begin(), pinned.end(), char(1)));
+        out.message = detail::all_counts_message(out, opt_.certify_shift);
+        return out;
+      }
+      if (positive_definite(opt_.certify_shift)) {
+        out.ok = true;
         out.message = detail::no_negative_eigenvalue_message(opt_.certify_shift);
         return out;
       }
@@ -643,8 +656,10 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
     s.certified = t == Termination::converged;
   }
   if (certify || iterations_ > 0) statistics.pinned_modes = dofs_.translation.empty() ? 0 : 3;
-  s.zero_modes = certify && n_ > 0 && !opt_.count_zero_modes ? -1
-                                                   : statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
+  // Unknown (-1) when not counted; the certification counts them anyway when nothing is near zero.
+  s.zero_modes = certify && n_ > 0 && statistics.near_zero_modes < 0
+                     ? -1
+                     : statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
   statistics.final_shift = mu_;
   s.message = std::move(message);
   s.seconds = cpu_seconds() - t0_;

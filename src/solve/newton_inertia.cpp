@@ -45,11 +45,6 @@ Pivots count_pivots(detail::CholmodFactor& factor, detail::UpperBlockMatrix& a) 
   return p;
 }
 
-std::string all_counts(const Inertia& in, double shift) {
-  return fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})", in.negative,
-                     in.near_zero, in.positive, shift);
-}
-
 /// One CHOLMOD factorization set-up on the pattern of H, analysed once: ll = true for a supernodal
 /// LL', false for the simplicial LDL' whose pivots count the inertia.
 struct Factorization {
@@ -88,6 +83,11 @@ Eigen::VectorXd inertia_scale(const Eigen::SparseMatrix<double>& hessian, const 
   Eigen::VectorXd scale(n);
   for (int d = 0; d < n; ++d) scale[d] = 1.0 / std::sqrt(std::max(diag[d], floor * typical));
   return scale;
+}
+
+std::string all_counts_message(const Inertia& in, double shift) {
+  return fmt::format("{} negative, {} near-zero, {} positive eigenvalues (Jacobi scale, threshold {:.3g})", in.negative,
+                     in.near_zero, in.positive, shift);
 }
 
 std::string no_negative_eigenvalue_message(double shift) {
@@ -150,7 +150,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
     out.negative = 0;
     out.near_zero = 0;
     out.positive = n - n_pinned;
-    out.message = all_counts(out, shift);
+    out.message = detail::all_counts_message(out, shift);
     return out;
   }
 
@@ -186,7 +186,7 @@ Inertia hessian_inertia(const Eigen::SparseMatrix<double>& hessian, double shift
   if (count == InertiaCount::all) {
     out.near_zero = below.negative - negative.negative;
     out.positive = n - n_pinned - below.negative;
-    out.message = all_counts(out, shift);
+    out.message = detail::all_counts_message(out, shift);
   } else {
     out.message = fmt::format("{} negative eigenvalues (Jacobi scale, threshold {:.3g}; near-zero ones not counted)",
                               out.negative, shift);

@@ -12,6 +12,7 @@
 #include "oedo/model/bond_pass.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
+#include "support/small_sediment.hpp"
 
 namespace oedo {
 namespace {
@@ -227,6 +228,29 @@ TEST(NewtonResponse, ZeroModesCountedAfterwardsMatchTheMinimizationsOwnCount) {
   EXPECT_EQ(rb.zero_modes, -1);
   EXPECT_GE(ra.zero_modes, 7) << ra.message;
   EXPECT_EQ(count_zero_modes(b, dofs, enthalpy, deferred), ra.zero_modes);
+}
+
+// A compaction's passes defer the count (equilibrate counts after the last one), but Newton's
+// certification tries S H S - shift I first, and where that exists nothing is near zero: the count
+// (the pinned translations alone) comes with the certificate, and it must be the one a full count
+// gives. A settled sediment is that usual case; the rattler above is the other (-1, counted later).
+TEST(NewtonResponse, CertificationCountsTheZeroModesWhenNoneIsNearZero) {
+  const testing::SmallSediment s = testing::small_sediment();
+  const DofMap dofs = DofMap::build(s.state, s.model);
+  const Enthalpy enthalpy(s.model, 0.01 * s.model.P_o);
+  NewtonOptions counting;
+  NewtonOptions deferred = counting;
+  deferred.count_zero_modes = false;
+  State a = s.state, b = s.state;
+  const MinimizeSummary ra = minimize_newton(a, dofs, enthalpy, counting);
+  const MinimizeSummary rb = minimize_newton(b, dofs, enthalpy, deferred);
+  ASSERT_TRUE(ra.certified) << ra.message;
+  ASSERT_EQ(ra.zero_modes, 3) << "the fixture should have no near-zero mode: " << ra.message;
+  EXPECT_TRUE(rb.certified) << rb.message;
+  EXPECT_EQ(rb.iterations, ra.iterations);
+  EXPECT_EQ(rb.zero_modes, 3) << rb.message;
+  EXPECT_EQ(count_zero_modes(b, dofs, enthalpy, deferred), 3);
+  std::printf("[ newton ] 64-sphere sediment: %d iterations, %.2g s\n", rb.iterations, rb.seconds);
 }
 
 }  // namespace

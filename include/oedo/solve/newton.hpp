@@ -106,7 +106,8 @@ struct NewtonOptions {
   /// Count the near-zero modes of the final Hessian (MinimizeSummary::zero_modes). Certification
   /// needs only the negative ones; counting the rest costs a simplicial LDL^T, several times a
   /// Newton iteration on a dense sediment, so a caller that minimizes again at once (the bond
-  /// passes of one pressure) counts once at the end with count_zero_modes() instead.
+  /// passes of one pressure) counts once at the end with count_zero_modes() instead, where the
+  /// certification has not counted them anyway (it does when none is near zero).
   bool count_zero_modes = true;
 
   /// Round-off floor factor (see the file comment): a force is ten to twenty floating-point
@@ -158,8 +159,9 @@ struct NewtonStatistics {
 /// `dofs` must be built for `state`. The start must be feasible (else failure, state untouched).
 /// certified = converged and no negative mode; negative_modes is also set after max_iterations or
 /// stalled (-1 after a failure). zero_modes = the pinned global translations (3) + the near-zero
-/// modes of the final Hessian (rattlers, unresisted spins, floppy clusters); -1 when
-/// options.count_zero_modes is false.
+/// modes of the final Hessian (rattlers, unresisted spins, floppy clusters). With
+/// options.count_zero_modes false they are counted only when the certification finds none near
+/// zero (zero_modes = 3, the usual minimum), else -1.
 /// `seconds` is process CPU time (CLOCK_PROCESS_CPUTIME_ID, so BLAS threads count too).
 MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                 const NewtonOptions& options, NewtonStatistics* statistics = nullptr);
