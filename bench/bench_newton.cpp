@@ -20,9 +20,9 @@
 
 namespace {
 
-double cpu_seconds() {
+double seconds(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
   app.add_option("--initial-shift", initial_shift, "NewtonOptions::initial_shift")->capture_default_str();
   bool undamped_retry = defaults.undamped_retry;
   app.add_option("--undamped-retry", undamped_retry, "NewtonOptions::undamped_retry")->capture_default_str();
+  int threads = 0;
+  app.add_option("--threads", threads,
+                 "threads of the bond and core terms (solver.threads; 0 = the stored scene's, which a resumed run "
+                 "would keep)")
+      ->check(CLI::Range(0, 256));
   bool own_pressure = false;
   app.add_flag("--own-pressure", own_pressure,
                "minimize each snapshot at its own pressure instead of the next one (a stalled step's stored state "
@@ -60,8 +65,8 @@ int main(int argc, char** argv) {
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
     std::printf("# blas: %s\n", oedo::blas_library().c_str());
-    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
-                "not_pd", "anal", "evals", "undamp", "cpu[s]", "outcome");
+    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %9s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
+                "not_pd", "anal", "evals", "undamp", "cpu[s]", "wall[s]", "outcome");
     // Each start needs the next snapshot's pressure, so the last snapshot cannot start, unless it
     // keeps its own.
     const int next = own_pressure ? 0 : 1;
@@ -69,7 +74,7 @@ int main(int argc, char** argv) {
       oedo::State state = oedo::read_snapshot(from, k);
       const double p = oedo::read_snapshot_attributes(from, k + next).at("pressure");
       const oedo::DofMap dofs = oedo::DofMap::build(state, model);
-      const oedo::Enthalpy enthalpy(model, p * model.P_o, scene.solver.threads);
+      const oedo::Enthalpy enthalpy(model, p * model.P_o, threads > 0 ? threads : scene.solver.threads);
       oedo::NewtonOptions options;
       options.tolerance = scene.solver.tolerance;
       options.max_iterations = scene.solver.max_iterations;
@@ -80,12 +85,12 @@ int main(int argc, char** argv) {
       options.undamped_retry = undamped_retry;
       options.initial_shift = initial_shift;
       oedo::NewtonStatistics stats;
-      const double t0 = cpu_seconds();
+      const double t0 = seconds(CLOCK_PROCESS_CPUTIME_ID), w0 = seconds(CLOCK_MONOTONIC);
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
-      const double cpu = cpu_seconds() - t0;
-      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %9.3f  %s\n", k, p, dofs.size, s.iterations,
+      const double cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - t0, wall = seconds(CLOCK_MONOTONIC) - w0;
+      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %9.3f %9.3f  %s\n", k, p, dofs.size, s.iterations,
                   stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations,
-                  stats.undamped_retries, cpu,
+                  stats.undamped_retries, cpu, wall,
                   s.message.substr(0, s.message.find(';')).c_str());
       std::fflush(stdout);
     }
