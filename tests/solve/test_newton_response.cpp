@@ -1,7 +1,8 @@
 // Linear response: a bonded regular tetrahedron between piston walls, from its unloaded
 // equilibrium. The Newton displacement at a small pressure must match K u = f (K the assembled
 // Hessian with the wall contacts active, f the load increment) to first order: the difference
-// must fall as P^2. Also checks that the symbolic factorization is reused while the pattern holds.
+// must fall as P^2. Also checks that the symbolic factorization is reused while the pattern holds,
+// and where the zero modes are counted (the tetrahedron with a rattler, a small sediment).
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>

@@ -161,7 +161,7 @@ struct NewtonStatistics {
 /// stalled (-1 after a failure). zero_modes = the pinned global translations (3) + the near-zero
 /// modes of the final Hessian (rattlers, unresisted spins, floppy clusters). With
 /// options.count_zero_modes false they are counted only when the certification finds none near
-/// zero (zero_modes = 3, the usual minimum), else -1.
+/// zero (zero_modes = 3, the usual minimum), else -1; -1 also when the certification failed.
 /// `seconds` is process CPU time (CLOCK_PROCESS_CPUTIME_ID, so BLAS threads count too).
 MinimizeSummary minimize_newton(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                 const NewtonOptions& options, NewtonStatistics* statistics = nullptr);
