@@ -13,12 +13,7 @@ bool keep_freed_heap_memory() {
   constexpr int kTrimThreshold = 1 << 30;
   const bool mmap_set = mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1;
   const bool trim_set = mallopt(M_TRIM_THRESHOLD, kTrimThreshold) == 1;
-  // Blocks above the threshold (CHOLMOD's factor and workspace, the triplets at N = 8000) would
-  // still be mapped afresh at every allocation: keep them in the heap too. OpenMP threads' own
-  // arenas still map what their heaps cannot hold. One N = 8000 pass: 185400 -> 118800 faults,
-  // 2-4 % less CPU, peak 457 -> 491 MB (bench/README.md).
-  const bool heap_only = mallopt(M_MMAP_MAX, 0) == 1;
-  return mmap_set && trim_set && heap_only;
+  return mmap_set && trim_set;
 }
 
 }  // namespace oedo

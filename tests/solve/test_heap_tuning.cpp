@@ -2,7 +2,7 @@
 // freed in turn with growing sizes as a Newton iteration's are, must come back from
 // the process's own heap. With glibc's defaults the heap is trimmed after them, and a second round
 // of the same blocks faults 2048 pages again (measured with the function emptied); kept, it
-// faults none. Blocks above the largest mmap threshold as well.
+// faults none.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
@@ -20,12 +20,11 @@ long minor_faults() {
   return usage.ru_minflt;
 }
 
-/// Allocates, writes and frees blocks of first, 2 first, ..., count first MiB; returns the minor
-/// faults it took.
-long faults_of_growing_blocks(std::size_t first = 1, std::size_t count = 8) {
+/// Allocates, writes and frees blocks of 1, 2, ..., 8 MiB; returns the minor faults it took.
+long faults_of_growing_blocks() {
   volatile unsigned char sink = 0;
   const long before = minor_faults();
-  for (std::size_t mib = first; mib <= count * first; mib += first) {
+  for (std::size_t mib = 1; mib <= 8; ++mib) {
     const std::size_t bytes = mib << 20;
     auto* block = static_cast<unsigned char*>(std::malloc(bytes));
     if (block == nullptr) return -1;
@@ -40,17 +39,6 @@ TEST(HeapTuning, FreedWorkspaceBlocksAreReusedWithoutFaultingTheirPagesAgain) {
   ASSERT_TRUE(keep_freed_heap_memory());
   faults_of_growing_blocks();  // the heap grows to its size once
   const long faults = faults_of_growing_blocks();
-  ASSERT_GE(faults, 0);
-  EXPECT_LT(faults, 200) << "minor faults for blocks the heap already held";
-}
-
-// Above glibc's largest mmap threshold (32 MiB) a block was mapped afresh at every allocation: a
-// second round of 36, 72 and 108 MiB blocks faulted their 55300 pages again (measured without
-// M_MMAP_MAX).
-TEST(HeapTuning, BlocksAboveTheMmapThresholdComeFromTheHeapToo) {
-  ASSERT_TRUE(keep_freed_heap_memory());
-  faults_of_growing_blocks(36, 3);
-  const long faults = faults_of_growing_blocks(36, 3);
   ASSERT_GE(faults, 0);
   EXPECT_LT(faults, 200) << "minor faults for blocks the heap already held";
 }

@@ -8,9 +8,8 @@
 // (2-5 % less CPU; a whole main job: the same). Results are the same bit for bit (bench/README.md).
 namespace oedo {
 
-/// Raises glibc's mmap threshold to its maximum (32 MiB) and its trim threshold to 1 GiB, and serves
-/// larger blocks from the heap as well (no mmap), once per process; call it first thing in main.
-/// False if the C library refused any setting.
+/// Raises glibc's mmap threshold to its maximum (32 MiB) and its trim threshold to 1 GiB, once per
+/// process; call it first thing in main. False if the C library refused either setting.
 bool keep_freed_heap_memory();
 
 }  // namespace oedo
