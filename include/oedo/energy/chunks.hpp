@@ -29,6 +29,7 @@ std::vector<Partial> run_in_chunks(int threads, std::size_t items, Assembly& out
   // merged into an empty one, the first chunk's vector replaced that storage, and every chunk's grew
   // by doubling: at N = 8000 two threads took longer over the Hessian than one (bench/README.md).
   const std::size_t share = out.need == Need::hessian ? (out.triplets.capacity() - out.triplets.size()) / threads : 0;
+  const int n_dofs = static_cast<int>(out.gradient.size());  // read here: the first chunk writes `out`
   // Each other thread works on its own stack copies and stores them once at the end: the elements
   // of `partial` and `local` share cache lines, and a kernel that adds to them per bond (an energy
   // sum, a triplet vector's end pointer) made two threads slower than one.
@@ -38,7 +39,7 @@ std::vector<Partial> run_in_chunks(int threads, std::size_t items, Assembly& out
     if (t == 0) {
       body(cut[0], cut[1], out, sum);
     } else {
-      Assembly mine(static_cast<int>(out.gradient.size()), out.need);
+      Assembly mine(n_dofs, out.need);
       mine.triplets.reserve(share);
       body(cut[t], cut[t + 1], mine, sum);
       local[t] = std::move(mine);
