@@ -2,6 +2,8 @@
 // printing is silenced: every status is turned into a FactorStatus and reported by the caller.
 #include "cholmod_wrap.hpp"
 
+#include "block_cache.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -31,6 +33,7 @@ class SerialOpenMP {
 }  // namespace
 
 CholmodCommon::CholmodCommon(bool ll) {
+  install_cholmod_block_cache();
   cholmod_start(&common_);
   common_.print = 0;
   common_.error_handler = nullptr;
