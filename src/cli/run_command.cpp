@@ -1,6 +1,6 @@
 // `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
 // stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
-// every step. Ctrl-C stops after the current step (exit 130; a second one at once); `--resume FILE` continues
+// every step whose time outweighs the file's copy (CheckpointPacer). Ctrl-C stops after the current step (exit 130; a second one at once); `--resume FILE` continues
 // a stopped run and ends with the same results, bit for bit, as a run never stopped. A finished run
 // with unsettled steps ends with UnsettledSteps (exit 3).
 #include <unistd.h>
@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "oedo/build/initial_state.hpp"
 #include "oedo/energy/terms.hpp"
+#include "oedo/io/checkpoint_pacer.hpp"
 #include "oedo/io/output_file.hpp"
 #include "oedo/run/equilibrate.hpp"
 #include "oedo/run/pressure_protocol.hpp"
@@ -32,8 +33,8 @@ std::atomic<int> g_stop_signal{0};
 // kill, so --resume goes on from there. Only async-signal-safe calls here.
 extern "C" void request_stop(int signal) {
   if (g_stop_requested.exchange(true)) {
-    static const char now[] = "\n# interrupted within a pressure step: the file holds the steps before it; "
-                              "continue with oedo run --resume FILE\n";
+    static const char now[] = "\n# interrupted within a pressure step: the file holds the steps up to its last "
+                              "checkpoint; continue with oedo run --resume FILE\n";
     (void)!write(STDERR_FILENO, now, sizeof now - 1);
     _exit(128 + signal);
   }
@@ -107,8 +108,14 @@ void run(const RunOptions& opt) {
     if (model.loading == LoadingModel::slab) state.slab = slab_membership(state, model.a);
     file = OutputFile::create(path, make_header(scene), state);
     file->write_snapshot(0, state, {{"pressure", 0.0}, {"step", -1.0}});
-    file->checkpoint();
   }
+  CheckpointPacer pacer;
+  auto checkpoint = [&] {
+    const auto begin = CheckpointPacer::Clock::now();
+    file->checkpoint();
+    pacer.record(begin, CheckpointPacer::Clock::now());
+  };
+  if (opt.resume.empty()) checkpoint();
   const Model model = Model::from_scene(scene);
   const std::vector<double> pressures = pressure_steps(scene.pressure);
   const bool terminal = isatty(STDERR_FILENO) && !opt.quiet;
@@ -162,7 +169,7 @@ void run(const RunOptions& opt) {
     }
     file->append_step(row);
     file->write_snapshot(k + 1, state, {{"pressure", pressures[k]}, {"step", double(k)}, {"phi", report.observed.phi}});
-    file->checkpoint();
+    if (pacer.due(CheckpointPacer::Clock::now())) checkpoint();
     if (!opt.quiet) print_row(report);
     const bool more = k + 1 < static_cast<int>(pressures.size());
     if (more && (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after))) {
