@@ -72,6 +72,7 @@ add_executable(bench_compaction bench/bench_compaction.cpp)
 target_link_libraries(bench_compaction PRIVATE oedo_core CLI11::CLI11)
 # One Newton minimization per stored snapshot, with the solver's own counters.
 add_executable(bench_newton bench/bench_newton.cpp)
+target_include_directories(bench_newton PRIVATE src)
 target_link_libraries(bench_newton PRIVATE oedo_core CLI11::CLI11)
 # The kernel benchmark times the Newton solver's private CHOLMOD wrapper too.
 add_executable(bench_kernels bench/bench_kernels.cpp)

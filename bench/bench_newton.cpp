@@ -16,6 +16,7 @@
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/heap_tuning.hpp"
+#include "solve/block_cache.hpp"
 #include "snapshot_list.hpp"
 
 namespace {
@@ -98,5 +99,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_newton: %s\n", e.what());
     return 1;
   }
+  const oedo::detail::BlockCacheStatistics cache = oedo::detail::cholmod_block_cache_statistics();
+  std::printf("# CHOLMOD blocks of 32 MiB and more: %ld from the cache, %ld mapped afresh\n", cache.hits,
+              cache.misses);
   return 0;
 }
