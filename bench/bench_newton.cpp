@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
     std::printf("# blas: %s\n", oedo::blas_library().c_str());
-    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %9s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter", "factor",
-                "not_pd", "anal", "evals", "undamp", "cpu[s]", "wall[s]", "outcome");
+    std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %7s %9s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter",
+                "factor", "not_pd", "anal", "evals", "infeas", "undamp", "cpu[s]", "wall[s]", "outcome");
     // Each start needs the next snapshot's pressure, so the last snapshot cannot start, unless it
     // keeps its own.
     const int next = own_pressure ? 0 : 1;
@@ -89,9 +89,9 @@ int main(int argc, char** argv) {
       const double t0 = seconds(CLOCK_PROCESS_CPUTIME_ID), w0 = seconds(CLOCK_MONOTONIC);
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
       const double cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - t0, wall = seconds(CLOCK_MONOTONIC) - w0;
-      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %9.3f %9.3f  %s\n", k, p, dofs.size, s.iterations,
+      std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %7d %9.3f %9.3f  %s\n", k, p, dofs.size, s.iterations,
                   stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations,
-                  stats.undamped_retries, cpu, wall,
+                  stats.infeasible_trials, stats.undamped_retries, cpu, wall,
                   s.message.substr(0, s.message.find(';')).c_str());
       std::fflush(stdout);
     }
