@@ -39,39 +39,46 @@ void BlockCache::empty_locked() {
   stats_.cached_bytes = 0;
 }
 
+void* BlockCache::take_kept(std::size_t bytes) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  // The smallest kept block the request fits.
+  auto best = kept_.end();
+  for (auto it = kept_.begin(); it != kept_.end(); ++it)
+    if (it->capacity >= bytes && static_cast<double>(bytes) >= kShrinkFit * static_cast<double>(it->capacity) &&
+        (best == kept_.end() || it->capacity < best->capacity))
+      best = it;
+  if (best == kept_.end()) {
+    ++stats_.misses;
+    empty_locked();
+    return nullptr;
+  }
+  void* block = best->block;
+  stats_.cached_bytes -= best->capacity;
+  kept_.erase(best);
+  ++stats_.hits;
+  return block;
+}
+
+std::size_t BlockCache::capacity_for(std::size_t bytes) {
+  return static_cast<std::size_t>(kHeadroom * static_cast<double>(bytes));
+}
+
 void* BlockCache::allocate(std::size_t bytes) {
   if (bytes > std::numeric_limits<std::size_t>::max() / 2) return nullptr;
   if (bytes < large_) return with_header(std::malloc(bytes + kHeader), bytes);
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    // The smallest kept block the request fits.
-    auto best = kept_.end();
-    for (auto it = kept_.begin(); it != kept_.end(); ++it)
-      if (it->capacity >= bytes && static_cast<double>(bytes) >= kShrinkFit * static_cast<double>(it->capacity) &&
-          (best == kept_.end() || it->capacity < best->capacity))
-        best = it;
-    if (best != kept_.end()) {
-      void* block = best->block;
-      stats_.cached_bytes -= best->capacity;
-      kept_.erase(best);
-      ++stats_.hits;
-      return block;
-    }
-    ++stats_.misses;
-    empty_locked();
-  }
-  const auto capacity = static_cast<std::size_t>(kHeadroom * static_cast<double>(bytes));
+  if (void* kept = take_kept(bytes)) return kept;
+  const std::size_t capacity = capacity_for(bytes);
   return with_header(std::malloc(capacity + kHeader), capacity);
 }
 
 void* BlockCache::allocate_zeroed(std::size_t count, std::size_t size) {
   if (size != 0 && count > std::numeric_limits<std::size_t>::max() / 2 / size) return nullptr;
   const std::size_t bytes = count * size;
-  // A fresh block from calloc is zero without a write (new pages are); a kept one is cleared.
   if (bytes < large_) return with_header(std::calloc(bytes + kHeader, 1), bytes);
-  void* block = allocate(bytes);
-  if (block) std::memset(block, 0, bytes);
-  return block;
+  if (void* kept = take_kept(bytes)) return std::memset(kept, 0, bytes);
+  // A fresh block from calloc is zero without a write: its new pages are.
+  const std::size_t capacity = capacity_for(bytes);
+  return with_header(std::calloc(capacity + kHeader, 1), capacity);
 }
 
 void* BlockCache::reallocate(void* p, std::size_t bytes) {

@@ -47,6 +47,9 @@ class BlockCache {
     void* block;
     std::size_t capacity;
   };
+  /// A kept block for the request, or nullptr after emptying the cache (a miss).
+  void* take_kept(std::size_t bytes);
+  static std::size_t capacity_for(std::size_t bytes);
   void empty_locked();
 
   std::size_t large_;

@@ -51,8 +51,12 @@ TEST(BlockCache, SmallBlocksAreNeverKept) {
   EXPECT_EQ(cache.statistics().hits + cache.statistics().misses, 0);
 }
 
-TEST(BlockCache, AKeptBlockHandedOutZeroedIsZero) {
+TEST(BlockCache, ABlockHandedOutZeroedIsZeroWhetherFreshOrKept) {
   BlockCache cache(kLarge);
+  auto* fresh = static_cast<unsigned char*>(cache.allocate_zeroed(5 * kLarge / 8, 8));
+  ASSERT_NE(fresh, nullptr);
+  for (std::size_t k = 0; k < 5 * kLarge; k += 4099) ASSERT_EQ(fresh[k], 0) << k;
+  cache.release(fresh);
   auto* a = static_cast<unsigned char*>(cache.allocate(3 * kLarge));
   std::memset(a, 0xab, 3 * kLarge);
   cache.release(a);
