@@ -1,8 +1,9 @@
 // `oedo run`: the whole pressure protocol. One table row per pressure on stdout (a progress line on
 // stderr when it is a terminal), /steps and a snapshot per pressure in the file, a checkpoint after
-// every step whose time outweighs the file's copy (CheckpointPacer). Ctrl-C stops after the current step (exit 130; a second one at once); `--resume FILE` continues
-// a stopped run and ends with the same results, bit for bit, as a run never stopped. A finished run
-// with unsettled steps ends with UnsettledSteps (exit 3).
+// every step whose time outweighs the file's copy (CheckpointPacer). Ctrl-C stops after the current
+// step (exit 130; a second one at once); `--resume FILE` continues a stopped run and ends with the
+// same results, bit for bit, as a run never stopped. A finished run with unsettled steps ends with
+// UnsettledSteps (exit 3).
 #include <unistd.h>
 
 #include <algorithm>

@@ -3,7 +3,6 @@
 #include <SuiteSparse_config.h>
 
 #include <algorithm>
-#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>

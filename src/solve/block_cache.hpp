@@ -7,7 +7,8 @@
 // holes that nearly doubled the peak memory at N = 8000 (bench/README.md). Here a freed large block
 // is kept, a few at a time, and handed to the next request it fits; a request none fits empties the
 // cache before it maps its own block, so the cache never holds memory past the moment a block of a
-// new size is needed.
+// new size is needed. At N = 8000 it took 73 % of the first pressure's minor faults and a third of
+// its system time, with the same peak (bench/README.md, session 18).
 #include <cstddef>
 #include <mutex>
 #include <vector>
