@@ -1,5 +1,7 @@
 #include "block_cache.hpp"
 
+#include "oedo/solve/heap_tuning.hpp"
+
 #include <SuiteSparse_config.h>
 
 #include <algorithm>
@@ -119,9 +121,8 @@ BlockCacheStatistics BlockCache::statistics() const {
 
 namespace {
 
-/// glibc's largest mmap threshold, which keep_freed_heap_memory sets: below it freed blocks stay in
-/// the heap anyway.
-constexpr std::size_t kLargeBlock = std::size_t{32} << 20;
+/// The mmap threshold keep_freed_heap_memory sets: below it freed blocks stay in the heap anyway.
+constexpr std::size_t kLargeBlock = kMmapThreshold;
 
 /// Never destroyed: CHOLMOD objects with static lifetime may free their blocks after main returns.
 BlockCache& cholmod_cache() {

@@ -9,7 +9,6 @@
 namespace oedo {
 
 bool keep_freed_heap_memory() {
-  constexpr int kMmapThreshold = 32 << 20;  // glibc's largest allowed on 64-bit (HEAP_MAX_SIZE / 2)
   constexpr int kTrimThreshold = 1 << 30;
   const bool mmap_set = mallopt(M_MMAP_THRESHOLD, kMmapThreshold) == 1;
   const bool trim_set = mallopt(M_TRIM_THRESHOLD, kTrimThreshold) == 1;

@@ -8,7 +8,10 @@
 // (2-5 % less CPU; a whole main job: the same). Results are the same bit for bit (bench/README.md).
 namespace oedo {
 
-/// Raises glibc's mmap threshold to its maximum (32 MiB) and its trim threshold to 1 GiB, once per
+/// glibc's largest mmap threshold on 64-bit (HEAP_MAX_SIZE / 2): blocks below it come from the heap.
+inline constexpr int kMmapThreshold = 32 << 20;
+
+/// Raises glibc's mmap threshold to its maximum (kMmapThreshold) and its trim threshold to 1 GiB, once per
 /// process; call it first thing in main. False if the C library refused either setting.
 bool keep_freed_heap_memory();
 
