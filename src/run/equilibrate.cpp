@@ -63,35 +63,48 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // iterations. Near equilibrium (a settled state under the next pressure, relative residual 0.2-30)
   // Newton needs 5-500 iterations where L-BFGS needs thousands of evaluations, hence the threshold
   // (bench/README.md has the numbers).
-  MinimizeSummary approach;
-  bool approached = false;
+  // L-BFGS down to solver.lbfgs_approach with at most `budget` evaluations per dof; Newton goes on
+  // from the lowest state it found.
+  const auto lbfgs_leg = [&](double budget) {
+    LbfgsOptions leg = lo;
+    leg.tolerance = solver.lbfgs_approach;
+    // L-BFGS can crawl too (a 32-sphere sediment: 109267 iterations, 50 times Newton's cost): the budget
+    // bounds what the approach may cost before Newton takes over from the lowest state it found.
+    leg.max_evaluations =
+        static_cast<int>(std::clamp(std::ceil(budget * dofs.size), 1.0, double(solver.max_evaluations)));
+    // A fresh sediment's collapse, preconditioned by the Hessian: over seeds 1-10, 1.7x cheaper
+    // (bench/README.md), no budget exhausted where 4 of 10 did.
+    leg.precondition_every = solver.lbfgs_approach_precondition_every;
+    // And it crawls from a state its line search left a hair from the hard limit, which Newton
+    // leaves in a few dozen iterations: hand over there.
+    leg.max_barrier_stiffening = kApproachBarrierStiffening;
+    return minimize_lbfgs(state, dofs, enthalpy, leg);
+  };
+  MinimizeSummary lbfgs_total;
+  int lbfgs_legs = 0;
+  const auto add_lbfgs = [&](const MinimizeSummary& leg) {
+    ++lbfgs_legs;
+    lbfgs_total.iterations += leg.iterations;
+    lbfgs_total.evaluations += leg.evaluations;
+    lbfgs_total.seconds += leg.seconds;
+    lbfgs_total.residual = leg.residual;
+  };
   // After a bond pass the start is an equilibrium plus the bonds that pass changed; at low loads its
   // relative residual can still pass lbfgs_approach_from: E_d/E_o = 1e4 at P/P_o = 0.032, after 121
   // new bonds, spent 12.5 s in L-BFGS's whole budget where Newton alone takes 4.7 s (bench/README.md).
   const bool approach_allowed = pass == 1 || solver.lbfgs_approach_after_bond_pass;
-  if (solver.lbfgs_approach > solver.tolerance && approach_allowed &&
+  const bool lbfgs_on = solver.lbfgs_approach > solver.tolerance;
+  if (lbfgs_on && approach_allowed &&
       (solver.lbfgs_approach_from <= 0.0 ||
        measure_residual(enthalpy.evaluate(state, dofs, Need::gradient).gradient, dofs,
                         residual_scales(state, model, pressure))
                .relative > solver.lbfgs_approach_from)) {
-    lo.tolerance = solver.lbfgs_approach;
-    // L-BFGS can crawl too (a 32-sphere sediment: 109267 iterations, 50 times Newton's cost): the budget
-    // bounds what the approach may cost before Newton takes over from the lowest state it found.
-    lo.max_evaluations = static_cast<int>(
-        std::clamp(std::ceil(solver.lbfgs_approach_budget * dofs.size), 1.0, double(solver.max_evaluations)));
-    // A fresh sediment's collapse, preconditioned by the Hessian: over seeds 1-10, 1.7x cheaper
-    // (bench/README.md), no budget exhausted where 4 of 10 did.
-    lo.precondition_every = solver.lbfgs_approach_precondition_every;
-    // And it crawls from a state its line search left a hair from the hard limit, which Newton
-    // leaves in a few dozen iterations: hand over there.
-    lo.max_barrier_stiffening = kApproachBarrierStiffening;
-    approach = minimize_lbfgs(state, dofs, enthalpy, lo);
+    const MinimizeSummary approach = lbfgs_leg(solver.lbfgs_approach_budget);
     if (approach.termination == Termination::failure) return approach;
-    approached = true;
+    add_lbfgs(approach);
   }
   NewtonOptions o;
   o.tolerance = solver.tolerance;
-  o.max_iterations = solver.max_iterations;
   o.barrier_duals = solver.barrier_duals;
   o.count_zero_modes = false;  // counted once, after the pass that changed nothing (equilibrate)
   if (progress.listening()) {
@@ -99,14 +112,41 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
       progress.iteration(measure_residual(ev.gradient, dofs, residual_scales(now, model, pressure)).relative);
     };
   }
-  MinimizeSummary finish = minimize_newton(state, dofs, enthalpy, o);
-  if (approached) {
-    finish.iterations += approach.iterations;
-    finish.evaluations += approach.evaluations;
-    finish.seconds += approach.seconds;
-    finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", approach.residual.relative,
-                                  approach.evaluations);
+  // Newton, and where it is slow far from the minimum (a rearrangement), L-BFGS in turn, for as
+  // long as L-BFGS reaches lbfgs_approach within its budget. Where it does not (a stiff, nearly
+  // elastic packing at P/P_o ~ 4000), take-overs only waste budgets: 17 of them, 45 s, where the
+  // whole pass took Newton 0.3-1 s on neighbouring steps (bench/README.md, session 19).
+  bool rescue_on = lbfgs_on && pass == 1 && solver.newton_patience > 0;
+  MinimizeSummary finish;
+  int newton_iterations = 0, newton_evaluations = 0;
+  double newton_seconds = 0.0;
+  for (;;) {
+    const int left = solver.max_iterations - newton_iterations;
+    o.max_iterations = rescue_on ? std::min(solver.newton_patience, left) : left;
+    finish = minimize_newton(state, dofs, enthalpy, o);
+    newton_iterations += finish.iterations;
+    newton_evaluations += finish.evaluations;
+    newton_seconds += finish.seconds;
+    if (!rescue_on || finish.termination != Termination::max_iterations || newton_iterations >= solver.max_iterations)
+      break;
+    if (finish.residual.relative <= solver.lbfgs_approach) {
+      rescue_on = false;  // close enough for Newton's quadratic convergence: no more take-overs
+      continue;
+    }
+    const MinimizeSummary rescue = lbfgs_leg(solver.lbfgs_rescue_budget);
+    if (rescue.termination == Termination::failure) return rescue;
+    add_lbfgs(rescue);
+    rescue_on = rescue.termination == Termination::converged;
   }
+  finish.iterations = newton_iterations + lbfgs_total.iterations;
+  finish.evaluations = newton_evaluations + lbfgs_total.evaluations;
+  finish.seconds = newton_seconds + lbfgs_total.seconds;
+  if (lbfgs_legs == 1)
+    finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", lbfgs_total.residual.relative,
+                                  lbfgs_total.evaluations);
+  else if (lbfgs_legs > 1)
+    finish.message += fmt::format(" (after L-BFGS in {} runs, the last down to {:.3g}, {} evaluations in all)",
+                                  lbfgs_legs, lbfgs_total.residual.relative, lbfgs_total.evaluations);
   return finish;
 }
 

@@ -367,6 +367,15 @@ std::vector<Parameter> make_registry() {
       "newton: the L-BFGS approach also in a pressure's later passes, which start from an equilibrium plus the "
       "bonds one pass changed (false: Newton alone there; at low loads their relative residual can pass "
       "solver.lbfgs_approach_from after a few new bonds)"));
+  r.push_back(number(
+      "solver.newton_patience", [](auto& s) -> auto& { return s.solver.newton_patience; }, "1",
+      "newton: in a pressure's first pass, Newton iterations still above solver.lbfgs_approach after which "
+      "L-BFGS takes over down to it (then Newton again, in turn; 0 = Newton alone)",
+      closed(0, 1e9)));
+  r.push_back(number(
+      "solver.lbfgs_rescue_budget", [](auto& s) -> auto& { return s.solver.lbfgs_rescue_budget; }, "1",
+      "newton: L-BFGS evaluations per degree of freedom each take-over after solver.newton_patience may spend",
+      closed(0.01, 1e6)));
   r.push_back(flag(
       "solver.barrier_duals", [](auto& s) -> auto& { return s.solver.barrier_duals; },
       "newton: each contact in the hard-limit barrier learns the force it will bear, so that steps land short "

@@ -432,6 +432,72 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
 }
 
 // solver.lbfgs_memory reaches NLopt: the same start, two memories, two paths, both converged.
+// solver.newton_patience: a first pass on which Newton is still above solver.lbfgs_approach after
+// that many iterations hands over to L-BFGS (budget solver.lbfgs_rescue_budget per dof), then
+// Newton again, in turn. The fresh sediment's first pass without the approach is such a pass: Newton
+// alone crawls through its collapse for hundreds of iterations.
+TEST(NewtonPatience, HandsASlowFirstPassToLbfgsWithinItsBudget) {
+  auto first_pass = [](const std::string& patience, double budget) {
+    const Scene scene = small_sediment({"solver.kind=newton", "solver.max_passes=1", "solver.lbfgs_approach_from=1e300",
+                                        "solver.newton_patience=" + patience,
+                                        fmt::format("solver.lbfgs_rescue_budget={}", budget)});
+    const Model model = Model::from_scene(scene);
+    State s = build_initial_state(scene, model);
+    const int dofs = DofMap::build(s, model).size;
+    return std::make_pair(equilibrate(s, model, 0.1, scene.solver), dofs);
+  };
+  const auto [alone, dofs] = first_pass("0", 0.5);
+  ASSERT_EQ(alone.last.termination, Termination::converged) << alone.last.message;
+  EXPECT_EQ(alone.last.message.find("after L-BFGS"), std::string::npos) << alone.last.message;
+  ASSERT_GT(alone.iterations, 40) << "Newton alone should be slow here, or the rescue is not exercised";
+
+  const double budget = 0.5;
+  const auto [rescued, unused] = first_pass("10", budget);
+  const std::string& m = rescued.last.message;
+  EXPECT_EQ(rescued.last.termination, Termination::converged) << m;
+  ASSERT_NE(m.find("after L-BFGS"), std::string::npos) << m;
+  // "(after L-BFGS down to R in E evaluations)" or "(after L-BFGS in K runs, the last down to R, E evaluations in all)".
+  int runs = 1, evaluations = 0;
+  if (const auto at = m.find("L-BFGS in "); at != std::string::npos) {
+    runs = std::stoi(m.substr(at + 10));
+    evaluations = std::stoi(m.substr(m.find(", ", m.find("down to", at)) + 2));
+  } else {
+    evaluations = std::stoi(m.substr(m.find(" in ", m.find("down to")) + 4));
+  }
+  EXPECT_GT(evaluations, 0) << m;
+  // + 1 per run: minimize_lbfgs evaluates the state it returns once more, for the report.
+  EXPECT_LE(evaluations, runs * (static_cast<int>(std::ceil(budget * dofs)) + 1)) << m;
+}
+
+// Where Newton is below solver.lbfgs_approach within its patience, nothing changes: the same
+// iterations and the same state, bit for bit, as Newton alone. A later pass never hands over.
+TEST(NewtonPatience, ChangesNothingWhereNewtonIsQuickOrThePassIsNotTheFirst) {
+  Scene scene = small_sediment({"solver.kind=newton"});
+  const Model model = Model::from_scene(scene);
+  State settled = build_initial_state(scene, model);
+  ASSERT_TRUE(equilibrate(settled, model, 0.1, scene.solver).settled);
+  auto next_pressure = [&](const std::string& patience) {
+    Scene with = small_sediment({"solver.kind=newton", "solver.newton_patience=" + patience});
+    State s = settled;
+    std::vector<PassReport> seen;
+    const StepReport r =
+        equilibrate(s, model, 0.2, with.solver, {}, [&](const PassReport& at) { seen.push_back(at); });
+    return std::make_tuple(r, s, seen);
+  };
+  const auto [r0, s0, seen0] = next_pressure("0");
+  // 1: every pass that needs more than one iteration meets its patience.
+  const auto [r1, s1, seen1] = next_pressure("1000");
+  ASSERT_TRUE(r0.settled) << r0.message;
+  EXPECT_EQ(r0.iterations, r1.iterations);
+  EXPECT_EQ(s0.position, s1.position);
+  EXPECT_EQ(s0.orientation, s1.orientation);
+  ASSERT_GT(seen0.size(), 1u) << "a single pass would not show that later passes are left alone";
+  const auto [r2, s2, seen2] = next_pressure("1");
+  for (std::size_t k = 1; k < seen2.size(); ++k)
+    EXPECT_EQ(seen2[k].minimization.message.find("after L-BFGS"), std::string::npos)
+        << "pass " << k + 1 << ": " << seen2[k].minimization.message;
+}
+
 TEST(LbfgsMemory, TheSceneKeyChangesThePath) {
   std::vector<int> iterations;
   for (const char* memory : {"solver.lbfgs_memory=3", "solver.lbfgs_memory=10"}) {

@@ -93,6 +93,11 @@ struct Scene {
     /// newton: the approach also in the passes after a pressure's first one. They start from an
     /// equilibrium plus the bonds one pass changed, which Newton settles in fewer iterations.
     bool lbfgs_approach_after_bond_pass = false;
+    /// newton: in a pressure's first pass, after this many Newton iterations still above
+    /// lbfgs_approach, L-BFGS takes over down to lbfgs_approach with at most lbfgs_rescue_budget
+    /// evaluations per dof, then Newton again, in turn (0 = Newton alone).
+    int newton_patience = 0;
+    double lbfgs_rescue_budget = 0.25;
     /// newton: primal-dual curvature for contacts in the hard-limit barrier (NewtonOptions::
     /// barrier_duals); false repeats the paths of builds before it.
     bool barrier_duals = true;
