@@ -74,6 +74,9 @@ target_link_libraries(bench_compaction PRIVATE oedo_core CLI11::CLI11)
 add_executable(bench_newton bench/bench_newton.cpp)
 target_include_directories(bench_newton PRIVATE src)
 target_link_libraries(bench_newton PRIVATE oedo_core CLI11::CLI11)
+# A pressure step's first pass from stored states, per solver variant, side by side.
+add_executable(bench_first_pass bench/bench_first_pass.cpp)
+target_link_libraries(bench_first_pass PRIVATE oedo_core CLI11::CLI11)
 # The kernel benchmark times the Newton solver's private CHOLMOD wrapper too.
 add_executable(bench_kernels bench/bench_kernels.cpp)
 target_include_directories(bench_kernels PRIVATE src)

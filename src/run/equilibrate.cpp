@@ -23,6 +23,12 @@ namespace {
 /// P/P_o = 10^4 sits at s = 1.0e-6, 3e7 times the stiffest spring bundle; 1e10 is s ~ 5e-8; a line
 /// search's overshoot came to s = 7.6e-10 (5.5e13 times).
 constexpr double kApproachBarrierStiffening = 1e10;
+/// The same bound for L-BFGS's take-overs of a slow Newton pass (solver.newton_patience). The main
+/// job's first passes from identical starts (bench_first_pass, session 19): the take-overs cost
+/// 0.69-0.74x Newton's CPU where the barrier makes the core up to ~2e3 times stiffer than the
+/// springs (P/P_o = 0.5-40), and 0.94-1.44x from ~2e4 on (P/P_o >= 100, every contact's overlap
+/// within 1e-4 of the limit): L-BFGS crawls once the barrier sets the conditioning.
+constexpr double kTakeOverBarrierStiffening = 1e4;
 
 
 double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
@@ -65,7 +71,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // (bench/README.md has the numbers).
   // L-BFGS down to solver.lbfgs_approach with at most `budget` evaluations per dof; Newton goes on
   // from the lowest state it found.
-  const auto lbfgs_leg = [&](double budget) {
+  const auto lbfgs_leg = [&](double budget, double max_barrier_stiffening, LbfgsStatistics* statistics) {
     LbfgsOptions leg = lo;
     leg.tolerance = solver.lbfgs_approach;
     // L-BFGS can crawl too (a 32-sphere sediment: 109267 iterations, 50 times Newton's cost): the budget
@@ -77,8 +83,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     leg.precondition_every = solver.lbfgs_approach_precondition_every;
     // And it crawls from a state its line search left a hair from the hard limit, which Newton
     // leaves in a few dozen iterations: hand over there.
-    leg.max_barrier_stiffening = kApproachBarrierStiffening;
-    return minimize_lbfgs(state, dofs, enthalpy, leg);
+    leg.max_barrier_stiffening = max_barrier_stiffening;
+    return minimize_lbfgs(state, dofs, enthalpy, leg, statistics);
   };
   MinimizeSummary lbfgs_total;
   int lbfgs_legs = 0;
@@ -99,7 +105,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
        measure_residual(enthalpy.evaluate(state, dofs, Need::gradient).gradient, dofs,
                         residual_scales(state, model, pressure))
                .relative > solver.lbfgs_approach_from)) {
-    const MinimizeSummary approach = lbfgs_leg(solver.lbfgs_approach_budget);
+    const MinimizeSummary approach = lbfgs_leg(solver.lbfgs_approach_budget, kApproachBarrierStiffening, nullptr);
     if (approach.termination == Termination::failure) return approach;
     add_lbfgs(approach);
   }
@@ -112,11 +118,18 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
       progress.iteration(measure_residual(ev.gradient, dofs, residual_scales(now, model, pressure)).relative);
     };
   }
-  // Newton, and where it is slow far from the minimum (a rearrangement), L-BFGS in turn, for as
-  // long as L-BFGS reaches lbfgs_approach within its budget. Where it does not (a stiff, nearly
-  // elastic packing at P/P_o ~ 4000), take-overs only waste budgets: 17 of them, 45 s, where the
-  // whole pass took Newton 0.3-1 s on neighbouring steps (bench/README.md, session 19).
+  // Newton, and where it is slow far from the minimum (a rearrangement), L-BFGS in turn. Tried in
+  // session 19 and worse: ending the turns, or undoing the take-over, once L-BFGS falls short of
+  // lbfgs_approach within its budget (Newton then crawled for up to 1340 iterations; bench/README.md).
   bool rescue_on = lbfgs_on && pass == 1 && solver.newton_patience > 0;
+  // Decided at the start, so that a stiff packing's pass is Newton's alone, bit for bit: a Newton
+  // stopped after `patience` iterations and restarted loses its trust radius and shift, which cost
+  // 1.04-1.19x there even with every take-over refused.
+  if (rescue_on) {
+    const double max_overlap = enthalpy.evaluate(state, dofs, Need::value).max_overlap;
+    rescue_on = lbfgs_stiffness(state, dofs, model, max_overlap) <=
+                kTakeOverBarrierStiffening * lbfgs_stiffness(state, dofs, model, 0.0);
+  }
   MinimizeSummary finish;
   int newton_iterations = 0, newton_evaluations = 0;
   double newton_seconds = 0.0;
@@ -133,10 +146,11 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
       rescue_on = false;  // close enough for Newton's quadratic convergence: no more take-overs
       continue;
     }
-    const MinimizeSummary rescue = lbfgs_leg(solver.lbfgs_rescue_budget);
+    LbfgsStatistics stats;
+    const MinimizeSummary rescue = lbfgs_leg(solver.lbfgs_rescue_budget, kTakeOverBarrierStiffening, &stats);
     if (rescue.termination == Termination::failure) return rescue;
     add_lbfgs(rescue);
-    rescue_on = rescue.termination == Termination::converged;
+    if (stats.barrier_stop) rescue_on = false;  // too stiff for L-BFGS; it will not get softer in this pass
   }
   finish.iterations = newton_iterations + lbfgs_total.iterations;
   finish.evaluations = newton_evaluations + lbfgs_total.evaluations;

@@ -337,6 +337,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
                                  "short of the barrier (lbfgs.max_barrier_stiffening = {})",
                                  sci(enthalpy.model().delta_max - start.max_overlap), sci(stiffest / short_of_barrier),
                                  sci(options.max_barrier_stiffening));
+      stats.barrier_stop = true;
       break;
     }
     const double stiffness = stiffening * stiffest;

@@ -8,13 +8,16 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
+#include <regex>
 
 #include "oedo/build/initial_state.hpp"
 #include "oedo/energy/dof_map.hpp"
+#include "oedo/energy/enthalpy.hpp"
 #include "oedo/energy/terms.hpp"
 #include "oedo/run/equilibrate.hpp"
 #include "oedo/run/pressure_protocol.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/lbfgs.hpp"
 #include "oedo/solve/newton.hpp"
 
 namespace oedo {
@@ -456,14 +459,13 @@ TEST(NewtonPatience, HandsASlowFirstPassToLbfgsWithinItsBudget) {
   const std::string& m = rescued.last.message;
   EXPECT_EQ(rescued.last.termination, Termination::converged) << m;
   ASSERT_NE(m.find("after L-BFGS"), std::string::npos) << m;
-  // "(after L-BFGS down to R in E evaluations)" or "(after L-BFGS in K runs, the last down to R, E evaluations in all)".
+  // "(after L-BFGS down to R in E evaluations)" or "(after L-BFGS in K runs, the last down to R, E
+  // evaluations in all)".
+  std::smatch hit;
   int runs = 1, evaluations = 0;
-  if (const auto at = m.find("L-BFGS in "); at != std::string::npos) {
-    runs = std::stoi(m.substr(at + 10));
-    evaluations = std::stoi(m.substr(m.find(", ", m.find("down to", at)) + 2));
-  } else {
-    evaluations = std::stoi(m.substr(m.find(" in ", m.find("down to")) + 4));
-  }
+  if (std::regex_search(m, hit, std::regex(R"(L-BFGS in (\d+) runs)"))) runs = std::stoi(hit[1]);
+  ASSERT_TRUE(std::regex_search(m, hit, std::regex(R"((\d+) evaluations( in all)?\))"))) << m;
+  evaluations = std::stoi(hit[1]);
   EXPECT_GT(evaluations, 0) << m;
   // + 1 per run: minimize_lbfgs evaluates the state it returns once more, for the report.
   EXPECT_LE(evaluations, runs * (static_cast<int>(std::ceil(budget * dofs)) + 1)) << m;
@@ -496,6 +498,33 @@ TEST(NewtonPatience, ChangesNothingWhereNewtonIsQuickOrThePassIsNotTheFirst) {
   for (std::size_t k = 1; k < seen2.size(); ++k)
     EXPECT_EQ(seen2[k].minimization.message.find("after L-BFGS"), std::string::npos)
         << "pass " << k + 1 << ": " << seen2[k].minimization.message;
+}
+
+// A packing whose barrier already makes the core more than 1e4 times stiffer than the springs at a
+// pass's start is left to Newton alone (L-BFGS crawls there, and a Newton stopped and restarted
+// loses its trust radius): the same iterations and state, bit for bit, as without take-overs.
+TEST(NewtonPatience, LeavesAStiffPackingToNewtonAlone) {
+  const Scene scene = small_sediment({"solver.kind=newton"});
+  const Model model = Model::from_scene(scene);
+  State pressed = build_initial_state(scene, model);
+  for (const double p : {0.1, 1.0, 10.0, 100.0, 1000.0}) ASSERT_TRUE(equilibrate(pressed, model, p, scene.solver).settled);
+  const DofMap dofs = DofMap::build(pressed, model);
+  const double max_overlap = Enthalpy(model, 1000.0 * model.P_o).evaluate(pressed, dofs, Need::value).max_overlap;
+  ASSERT_GT(lbfgs_stiffness(pressed, dofs, model, max_overlap), 1e4 * lbfgs_stiffness(pressed, dofs, model, 0.0))
+      << "the packing is not stiff enough to exercise the rule (max overlap " << max_overlap << ")";
+  auto next_pressure = [&](const std::string& patience) {
+    const Scene with = small_sediment({"solver.kind=newton", "solver.max_passes=1", "solver.newton_patience=" + patience});
+    State s = pressed;
+    const StepReport r = equilibrate(s, model, 3000.0, with.solver);
+    return std::make_pair(r, s);
+  };
+  const auto [r0, s0] = next_pressure("0");
+  const auto [r1, s1] = next_pressure("1");
+  ASSERT_GT(r0.iterations, 1) << "a one-iteration pass would not show that patience 1 was set aside";
+  EXPECT_EQ(r1.last.message.find("after L-BFGS"), std::string::npos) << r1.last.message;
+  EXPECT_EQ(r0.iterations, r1.iterations);
+  EXPECT_EQ(s0.position, s1.position);
+  EXPECT_EQ(s0.orientation, s1.orientation);
 }
 
 TEST(LbfgsMemory, TheSceneKeyChangesThePath) {

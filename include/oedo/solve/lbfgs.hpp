@@ -71,6 +71,7 @@ struct LbfgsStatistics {
   int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
   int refreshes = 0;  ///< runs stopped to refactorize the preconditioner (precondition_every)
   int factorizations = 0;  ///< of the preconditioner, shifts included
+  bool barrier_stop = false;  ///< stopped by max_barrier_stiffening
 };
 
 /// Minimizes `enthalpy` over the dofs of `dofs` (built for `state`), starting from `state`, which
