@@ -121,13 +121,13 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // Newton, and where it is slow far from the minimum (a rearrangement), L-BFGS in turn. Tried in
   // session 19 and worse: ending the turns, or undoing the take-over, once L-BFGS falls short of
   // lbfgs_approach within its budget (Newton then crawled for up to 1340 iterations; bench/README.md).
-  bool rescue_on = lbfgs_on && pass == 1 && solver.newton_patience > 0;
+  bool takeover_on = lbfgs_on && pass == 1 && solver.newton_patience > 0;
   // Decided at the start, so that a stiff packing's pass is Newton's alone, bit for bit: a Newton
   // stopped after `patience` iterations and restarted loses its trust radius and shift, which cost
   // 1.04-1.19x there even with every take-over refused.
-  if (rescue_on) {
+  if (takeover_on) {
     const double max_overlap = enthalpy.evaluate(state, dofs, Need::value).max_overlap;
-    rescue_on = lbfgs_stiffness(state, dofs, model, max_overlap) <=
+    takeover_on = lbfgs_stiffness(state, dofs, model, max_overlap) <=
                 kTakeOverBarrierStiffening * lbfgs_stiffness(state, dofs, model, 0.0);
   }
   MinimizeSummary finish;
@@ -135,22 +135,22 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   double newton_seconds = 0.0;
   for (;;) {
     const int left = solver.max_iterations - newton_iterations;
-    o.max_iterations = rescue_on ? std::min(solver.newton_patience, left) : left;
+    o.max_iterations = takeover_on ? std::min(solver.newton_patience, left) : left;
     finish = minimize_newton(state, dofs, enthalpy, o);
     newton_iterations += finish.iterations;
     newton_evaluations += finish.evaluations;
     newton_seconds += finish.seconds;
-    if (!rescue_on || finish.termination != Termination::max_iterations || newton_iterations >= solver.max_iterations)
+    if (!takeover_on || finish.termination != Termination::max_iterations || newton_iterations >= solver.max_iterations)
       break;
     if (finish.residual.relative <= solver.lbfgs_approach) {
-      rescue_on = false;  // close enough for Newton's quadratic convergence: no more take-overs
+      takeover_on = false;  // close enough for Newton's quadratic convergence: no more take-overs
       continue;
     }
     LbfgsStatistics stats;
-    const MinimizeSummary rescue = lbfgs_leg(solver.lbfgs_rescue_budget, kTakeOverBarrierStiffening, &stats);
-    if (rescue.termination == Termination::failure) return rescue;
-    add_lbfgs(rescue);
-    if (stats.barrier_stop) rescue_on = false;  // too stiff for L-BFGS; it will not get softer in this pass
+    const MinimizeSummary takeover = lbfgs_leg(solver.lbfgs_takeover_budget, kTakeOverBarrierStiffening, &stats);
+    if (takeover.termination == Termination::failure) return takeover;
+    add_lbfgs(takeover);
+    if (stats.barrier_stop) takeover_on = false;  // too stiff for L-BFGS; it will not get softer in this pass
   }
   finish.iterations = newton_iterations + lbfgs_total.iterations;
   finish.evaluations = newton_evaluations + lbfgs_total.evaluations;

@@ -370,10 +370,12 @@ std::vector<Parameter> make_registry() {
   r.push_back(number(
       "solver.newton_patience", [](auto& s) -> auto& { return s.solver.newton_patience; }, "1",
       "newton: in a pressure's first pass, Newton iterations still above solver.lbfgs_approach after which "
-      "L-BFGS takes over down to it (then Newton again, in turn; 0 = Newton alone)",
+      "L-BFGS takes over down to it, then Newton again, in turn, unless the hard-limit barrier already makes the "
+      "packing 1e4 times stiffer than its springs (0 = Newton alone; faster rearrangements, but another "
+      "minimizer's path picks other minima: bench/README.md, session 19)",
       closed(0, 1e9)));
   r.push_back(number(
-      "solver.lbfgs_rescue_budget", [](auto& s) -> auto& { return s.solver.lbfgs_rescue_budget; }, "1",
+      "solver.lbfgs_takeover_budget", [](auto& s) -> auto& { return s.solver.lbfgs_takeover_budget; }, "1",
       "newton: L-BFGS evaluations per degree of freedom each take-over after solver.newton_patience may spend",
       closed(0.01, 1e6)));
   r.push_back(flag(

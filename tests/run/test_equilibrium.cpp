@@ -436,14 +436,14 @@ TEST(LbfgsApproach, RunsOnAFreshSedimentWithinItsBudgetAndNotNearEquilibrium) {
 
 // solver.lbfgs_memory reaches NLopt: the same start, two memories, two paths, both converged.
 // solver.newton_patience: a first pass on which Newton is still above solver.lbfgs_approach after
-// that many iterations hands over to L-BFGS (budget solver.lbfgs_rescue_budget per dof), then
+// that many iterations hands over to L-BFGS (budget solver.lbfgs_takeover_budget per dof), then
 // Newton again, in turn. The fresh sediment's first pass without the approach is such a pass: Newton
 // alone crawls through its collapse for hundreds of iterations.
 TEST(NewtonPatience, HandsASlowFirstPassToLbfgsWithinItsBudget) {
   auto first_pass = [](const std::string& patience, double budget) {
     const Scene scene = small_sediment({"solver.kind=newton", "solver.max_passes=1", "solver.lbfgs_approach_from=1e300",
                                         "solver.newton_patience=" + patience,
-                                        fmt::format("solver.lbfgs_rescue_budget={}", budget)});
+                                        fmt::format("solver.lbfgs_takeover_budget={}", budget)});
     const Model model = Model::from_scene(scene);
     State s = build_initial_state(scene, model);
     const int dofs = DofMap::build(s, model).size;
@@ -452,12 +452,12 @@ TEST(NewtonPatience, HandsASlowFirstPassToLbfgsWithinItsBudget) {
   const auto [alone, dofs] = first_pass("0", 0.5);
   ASSERT_EQ(alone.last.termination, Termination::converged) << alone.last.message;
   EXPECT_EQ(alone.last.message.find("after L-BFGS"), std::string::npos) << alone.last.message;
-  ASSERT_GT(alone.iterations, 40) << "Newton alone should be slow here, or the rescue is not exercised";
+  ASSERT_GT(alone.iterations, 40) << "Newton alone should be slow here, or the take-over is not exercised";
 
   const double budget = 0.5;
-  const auto [rescued, unused] = first_pass("10", budget);
-  const std::string& m = rescued.last.message;
-  EXPECT_EQ(rescued.last.termination, Termination::converged) << m;
+  const auto [taken_over, unused] = first_pass("10", budget);
+  const std::string& m = taken_over.last.message;
+  EXPECT_EQ(taken_over.last.termination, Termination::converged) << m;
   ASSERT_NE(m.find("after L-BFGS"), std::string::npos) << m;
   // "(after L-BFGS down to R in E evaluations)" or "(after L-BFGS in K runs, the last down to R, E
   // evaluations in all)".

@@ -94,10 +94,14 @@ struct Scene {
     /// equilibrium plus the bonds one pass changed, which Newton settles in fewer iterations.
     bool lbfgs_approach_after_bond_pass = false;
     /// newton: in a pressure's first pass, after this many Newton iterations still above
-    /// lbfgs_approach, L-BFGS takes over down to lbfgs_approach with at most lbfgs_rescue_budget
-    /// evaluations per dof, then Newton again, in turn (0 = Newton alone).
+    /// lbfgs_approach, L-BFGS takes over down to lbfgs_approach with at most lbfgs_takeover_budget
+    /// evaluations per dof, then Newton again, in turn (0 = Newton alone), except in packings the
+    /// barrier makes 1e4 times stiffer than their springs. Off by default: from identical starts
+    /// 10 makes first passes 15-17 % cheaper, but whole runs take other paths (two of ten collapsed
+    /// at high load) and were not cheaper over ten seeds (881 s against 889 s; bench/README.md,
+    /// session 19).
     int newton_patience = 0;
-    double lbfgs_rescue_budget = 0.25;
+    double lbfgs_takeover_budget = 0.25;
     /// newton: primal-dual curvature for contacts in the hard-limit barrier (NewtonOptions::
     /// barrier_duals); false repeats the paths of builds before it.
     bool barrier_duals = true;
