@@ -12,6 +12,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <string>
+#include <string_view>
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -26,6 +28,9 @@
 
 namespace oedo::cli {
 namespace {
+
+/// The one scene key `--set` may change on `--resume`.
+constexpr std::string_view kResumableKey = "solver.threads";
 
 std::atomic<bool> g_stop_requested{false};
 std::atomic<int> g_stop_signal{0};
@@ -92,11 +97,21 @@ void run(const RunOptions& opt) {
   int first_step = 0;
   std::string path = opt.output;
   if (!opt.resume.empty()) {
-    if (!opt.input.file.empty() || !opt.input.overrides.empty() || !opt.solver.empty())
-      throw InputError("--resume " + opt.resume +
-                       ": the scene comes from the file; SCENE, --set and --solver cannot be given with it");
+    if (!opt.input.file.empty() || !opt.solver.empty())
+      throw InputError("--resume " + opt.resume + ": the scene comes from the file; SCENE and --solver cannot be given with it");
     path = opt.resume;
     scene = parse_scene(read_header(path).scene_toml, path + ":/scene");
+    // The thread count changes only the rounding of the sums (a run repeats bit for bit for a given
+    // count), so a run may go on with the cores it now has; each step records its count (`threads`).
+    for (const std::string& assignment : opt.input.overrides) {
+      std::string key = assignment.substr(0, assignment.find('='));
+      key.erase(key.find_last_not_of(" \t") + 1);
+      key.erase(0, key.find_first_not_of(" \t"));
+      if (key != kResumableKey)
+        throw InputError("--resume " + opt.resume + ": --set " + assignment +
+                         ": the scene comes from the file; only " + std::string(kResumableKey) + " can change");
+      apply_override(scene, assignment);
+    }
     validate_scene(scene);
     file = OutputFile::open_existing(path);
     first_step = file->step_count();

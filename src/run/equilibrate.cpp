@@ -174,6 +174,7 @@ StepReport equilibrate(State& state, const Model& model, double p, const Scene::
   const double pressure = p * model.P_o;
   StepReport r;
   r.pressure = p;
+  r.threads = solver.threads;
   if (model.loading == LoadingModel::slab) state.slab = slab_membership(state, model.a);
 
   if (solver.kind == SolverKind::explicit_stepper) {
@@ -291,6 +292,7 @@ std::map<std::string, double> StepReport::columns() const {
       {"residual_floor_ratio", res.floor_ratio},
       {"iterations", double(iterations)},
       {"passes", double(passes)},
+      {"threads", double(threads)},
       {"settled", settled ? 1.0 : 0.0},
       {"termination", double(static_cast<int>(last.termination))},
       {"certified", last.certified ? 1.0 : 0.0},

@@ -221,9 +221,25 @@ TEST_F(Run, FirstInterruptStopsAfterTheStepWithExit130AndTheFileResumes) {
 }
 
 TEST_F(Run, ResumeRefusesSceneOverrides) {
-  const fs::path a = dir_ / "a.h5";
+  const fs::path a = dir_ / "a.h5", err = dir_ / "err.txt";
   ASSERT_EQ(oedo("run " + kScene + " --stop-after 1 -o " + a.string()), 0);
-  EXPECT_EQ(oedo("run --resume " + a.string() + " --set bonds.fragility=3"), 2);
+  EXPECT_EQ(oedo("run --resume " + a.string() + " --set bonds.fragility=3", err.string()), 2);
+  EXPECT_NE(slurp(err).find("only solver.threads can change"), std::string::npos) << slurp(err);
+  EXPECT_EQ(oedo("run --resume " + a.string() + " --set solver.threads=0", err.string()), 2);
+  EXPECT_NE(slurp(err).find("solver.threads"), std::string::npos) << slurp(err);
+  EXPECT_EQ(read_steps(a).at("pressure").size(), 1u) << "a refused resume must not touch the file";
+}
+
+// The thread count may change on resume (it changes only the sums' rounding): the resumed steps
+// run with the new count, as a run started with it would, and each step records its count.
+TEST_F(Run, ResumeMayChangeTheThreadCountAndEachStepRecordsIt) {
+  const fs::path split = dir_ / "split.h5";
+  ASSERT_EQ(oedo("run " + kScene + " --stop-after 1 -o " + split.string()), 0);
+  ASSERT_EQ(oedo("run --resume " + split.string() + " --set solver.threads=2"), 0);
+  const std::vector<double> threads = read_steps(split).at("threads");
+  ASSERT_GT(threads.size(), 1u);
+  EXPECT_EQ(threads.front(), 1.0);
+  for (std::size_t i = 1; i < threads.size(); ++i) EXPECT_EQ(threads[i], 2.0) << "row " << i;
 }
 
 // NaN enters the run through the state it resumes from; the run must stop at the first step,

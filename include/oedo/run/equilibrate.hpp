@@ -24,6 +24,7 @@ struct StepReport {
   MinimizeSummary last;     ///< the final minimization (its termination, residual, certificate)
   int iterations = 0;       ///< summed over passes
   int passes = 0;
+  int threads = 1;          ///< solver.threads: the sums' rounding, so the path, depends on it
   bool settled = false;     ///< a pass changed nothing (or the explicit stop rule fired)
   std::string message;
   double wall_seconds = 0.0, cpu_seconds = 0.0;
