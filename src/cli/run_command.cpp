@@ -98,7 +98,8 @@ void run(const RunOptions& opt) {
   std::string path = opt.output;
   if (!opt.resume.empty()) {
     if (!opt.input.file.empty() || !opt.solver.empty())
-      throw InputError("--resume " + opt.resume + ": the scene comes from the file; SCENE and --solver cannot be given with it");
+      throw InputError("--resume " + opt.resume +
+                       ": the scene comes from the file; SCENE and --solver cannot be given with it");
     path = opt.resume;
     scene = parse_scene(read_header(path).scene_toml, path + ":/scene");
     // The thread count changes only the rounding of the sums (a run repeats bit for bit for a given

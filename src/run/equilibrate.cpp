@@ -86,14 +86,18 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     leg.max_barrier_stiffening = max_barrier_stiffening;
     return minimize_lbfgs(state, dofs, enthalpy, leg, statistics);
   };
-  MinimizeSummary lbfgs_total;
+  // The pass's counts over all its Newton and L-BFGS runs.
+  MinimizeSummary newton_total, lbfgs_total;
   int lbfgs_legs = 0;
+  const auto add = [](MinimizeSummary& total, const MinimizeSummary& leg) {
+    total.iterations += leg.iterations;
+    total.evaluations += leg.evaluations;
+    total.seconds += leg.seconds;
+    total.residual = leg.residual;
+  };
   const auto add_lbfgs = [&](const MinimizeSummary& leg) {
     ++lbfgs_legs;
-    lbfgs_total.iterations += leg.iterations;
-    lbfgs_total.evaluations += leg.evaluations;
-    lbfgs_total.seconds += leg.seconds;
-    lbfgs_total.residual = leg.residual;
+    add(lbfgs_total, leg);
   };
   // After a bond pass the start is an equilibrium plus the bonds that pass changed; at low loads its
   // relative residual can still pass lbfgs_approach_from: E_d/E_o = 1e4 at P/P_o = 0.032, after 121
@@ -128,19 +132,16 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   if (takeover_on) {
     const double max_overlap = enthalpy.evaluate(state, dofs, Need::value).max_overlap;
     takeover_on = lbfgs_stiffness(state, dofs, model, max_overlap) <=
-                kTakeOverBarrierStiffening * lbfgs_stiffness(state, dofs, model, 0.0);
+                  kTakeOverBarrierStiffening * lbfgs_stiffness(state, dofs, model, 0.0);
   }
   MinimizeSummary finish;
-  int newton_iterations = 0, newton_evaluations = 0;
-  double newton_seconds = 0.0;
   for (;;) {
-    const int left = solver.max_iterations - newton_iterations;
+    const int left = solver.max_iterations - newton_total.iterations;
     o.max_iterations = takeover_on ? std::min(solver.newton_patience, left) : left;
     finish = minimize_newton(state, dofs, enthalpy, o);
-    newton_iterations += finish.iterations;
-    newton_evaluations += finish.evaluations;
-    newton_seconds += finish.seconds;
-    if (!takeover_on || finish.termination != Termination::max_iterations || newton_iterations >= solver.max_iterations)
+    add(newton_total, finish);
+    if (!takeover_on || finish.termination != Termination::max_iterations ||
+        newton_total.iterations >= solver.max_iterations)
       break;
     if (finish.residual.relative <= solver.lbfgs_approach) {
       takeover_on = false;  // close enough for Newton's quadratic convergence: no more take-overs
@@ -152,9 +153,9 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     add_lbfgs(takeover);
     if (stats.barrier_stop) takeover_on = false;  // too stiff for L-BFGS; it will not get softer in this pass
   }
-  finish.iterations = newton_iterations + lbfgs_total.iterations;
-  finish.evaluations = newton_evaluations + lbfgs_total.evaluations;
-  finish.seconds = newton_seconds + lbfgs_total.seconds;
+  finish.iterations = newton_total.iterations + lbfgs_total.iterations;
+  finish.evaluations = newton_total.evaluations + lbfgs_total.evaluations;
+  finish.seconds = newton_total.seconds + lbfgs_total.seconds;
   if (lbfgs_legs == 1)
     finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", lbfgs_total.residual.relative,
                                   lbfgs_total.evaluations);
