@@ -124,7 +124,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   }
   // Newton, and where it is slow far from the minimum (a rearrangement), L-BFGS in turn. Tried in
   // session 19 and worse: ending the turns, or undoing the take-over, once L-BFGS falls short of
-  // lbfgs_approach within its budget (Newton then crawled for up to 1340 iterations; bench/README.md).
+  // lbfgs_approach within its budget (one pass at P/P_o = 5012 then took 2102 iterations, 52 s;
+  // bench/README.md).
   bool takeover_on = lbfgs_on && pass == 1 && solver.newton_patience > 0;
   // Decided at the start, so that a stiff packing's pass is Newton's alone, bit for bit: a Newton
   // stopped after `patience` iterations and restarted loses its trust radius and shift, which cost
