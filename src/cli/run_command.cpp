@@ -105,10 +105,8 @@ void run(const RunOptions& opt) {
     // The thread count changes only the rounding of the sums (a run repeats bit for bit for a given
     // count), so a run may go on with the cores it now has; each step records its count (`threads`).
     for (const std::string& assignment : opt.input.overrides) {
-      std::string key = assignment.substr(0, assignment.find('='));
-      key.erase(key.find_last_not_of(" \t") + 1);
-      key.erase(0, key.find_first_not_of(" \t"));
-      if (key != kResumableKey)
+      // A malformed assignment (no key) gets apply_override's own message.
+      if (const auto key = override_key(assignment); !key.empty() && key != kResumableKey)
         throw InputError("--resume " + opt.resume + ": --set " + assignment +
                          ": the scene comes from the file; only " + std::string(kResumableKey) + " can change");
       apply_override(scene, assignment);

@@ -69,8 +69,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // iterations. Near equilibrium (a settled state under the next pressure, relative residual 0.2-30)
   // Newton needs 5-500 iterations where L-BFGS needs thousands of evaluations, hence the threshold
   // (bench/README.md has the numbers).
-  // L-BFGS down to solver.lbfgs_approach with at most `budget` evaluations per dof; Newton goes on
-  // from the lowest state it found.
+  // L-BFGS down to solver.lbfgs_approach with at most `budget` evaluations per dof.
   const auto lbfgs_leg = [&](double budget, double max_barrier_stiffening, LbfgsStatistics* statistics) {
     LbfgsOptions leg = lo;
     leg.tolerance = solver.lbfgs_approach;

@@ -273,12 +273,17 @@ Scene parse_scene(std::string_view toml_text, std::string_view origin) {
   return scene;
 }
 
+std::string_view override_key(std::string_view assignment) {
+  const auto eq = assignment.find('=');
+  return eq == std::string_view::npos ? std::string_view{} : trim(assignment.substr(0, eq));
+}
+
 void apply_override(Scene& scene, std::string_view assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos)
     fail("--set '" + std::string(assignment) +
          "': expected key=value, e.g. --set bonds.fragility=4");
-  const auto key = trim(assignment.substr(0, eq));
+  const auto key = override_key(assignment);
   const auto text = trim(assignment.substr(eq + 1));
   if (key.empty())
     fail("--set '" + std::string(assignment) + "': no key before '=', expected key=value");

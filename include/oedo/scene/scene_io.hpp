@@ -22,6 +22,9 @@ Scene parse_scene(std::string_view toml_text, std::string_view origin);
 /// integers, numbers (1e-3), true/false, enum words or strings (quotes optional).
 void apply_override(Scene& scene, std::string_view assignment);
 
+/// The key of a "key=value" as apply_override reads it (trimmed; empty without '=' or key).
+std::string_view override_key(std::string_view assignment);
+
 /// Every key's range again (a Scene may be built in code), then the cross-parameter rules.
 void validate_scene(const Scene& scene);
 
