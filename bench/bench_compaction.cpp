@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "runs per solver (median reported)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    std::printf("# blas: %s\n", oedo::blas_library().c_str());
+    std::printf("# blas: %s\n", oedo::blas_description().c_str());
     std::printf("%-9s %6s %12s %14s %12s %12s %13s %12s %10s %9s %9s\n", "solver", "steps", "cpu/step[s]",
                 "first step[s]", "later[s]", "cpu total[s]", "wall total[s]", "worst resid", "unsettled", "phi_end",
                 "peak[MB]");

@@ -13,6 +13,7 @@
 #include "oedo/io/output_file.hpp"
 #include "oedo/run/equilibrate.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/heap_tuning.hpp"
 #include "snapshot_list.hpp"
 
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
     std::vector<oedo::Scene> scenes;
     for (const std::string& v : variants) scenes.push_back(with_variant(stored, v));
     const int n = static_cast<int>(variants.size());
+    std::printf("# blas: %s\n", oedo::blas_description().c_str());
     for (int v = 0; v < n; ++v) std::printf("# variant %d: %s\n", v, variants[v].empty() ? "(stored scene)" : variants[v].c_str());
     std::printf("%-9s %10s", "snapshot", "P/P_o");
     for (int v = 0; v < n; ++v) std::printf(" %7s%-2d %8s%-2d", "iter", v, "cpu[s]", v);

@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
-    std::printf("# blas: %s\n", oedo::blas_library().c_str());
+    std::printf("# blas: %s\n", oedo::blas_description().c_str());
     print_header();
     if (from.empty()) {
       const oedo::Scene scene =

@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
-    std::printf("# blas: %s\n", oedo::blas_library().c_str());
+    std::printf("# blas: %s\n", oedo::blas_description().c_str());
     std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %7s %9s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter",
                 "factor", "not_pd", "anal", "evals", "infeas", "undamp", "cpu[s]", "wall[s]", "outcome");
     // Each start needs the next snapshot's pressure, so the last snapshot cannot start, unless it

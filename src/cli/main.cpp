@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   oedo::keep_freed_heap_memory();
   CLI::App app{"oedo: quasistatic compaction of colloidal aggregates under uniaxial pressure"};
   app.set_version_flag("--version", std::function<std::string()>([] {
-                         return std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_library();
+                         return std::string("oedo ") + oedo::kVersion + "\nblas: " + oedo::blas_description();
                        }));
   app.require_subcommand(1);
   oedo::cli::add_scene_command(app);

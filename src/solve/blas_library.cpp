@@ -1,5 +1,7 @@
 // The loaded BLAS, found through the dynamic linker: the object that defines dgemm_, with its
 // alternatives symlinks resolved (libblas.so.3 -> /etc/alternatives/... -> the real directory).
+// OpenBLAS is asked through its own openblas_get_corename, looked up the same way, so that oedo
+// needs no OpenBLAS headers and runs on any BLAS.
 #include "oedo/solve/blas_library.hpp"
 
 #include <dlfcn.h>
@@ -15,6 +17,23 @@ std::string blas_library() {
   if (symbol == nullptr || dladdr(symbol, &info) == 0 || info.dli_fname == nullptr) return "unknown";
   const std::unique_ptr<char, decltype(&std::free)> resolved(realpath(info.dli_fname, nullptr), &std::free);
   return resolved ? std::string(resolved.get()) : std::string(info.dli_fname);
+}
+
+std::string blas_kernels() {
+  using CoreName = const char* (*)();
+  const auto corename = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"));
+  const char* name = corename ? corename() : nullptr;
+  return name ? std::string(name) : std::string();
+}
+
+std::string blas_description() {
+  std::string line = blas_library();
+  const std::string kernels = blas_kernels();
+  if (kernels.empty()) return line;
+  line += ", OpenBLAS " + kernels + " kernels";
+  const char* forced = std::getenv("OPENBLAS_CORETYPE");
+  line += (forced && *forced) ? " (set by OPENBLAS_CORETYPE)" : " (its own choice for this CPU)";
+  return line;
 }
 
 }  // namespace oedo
