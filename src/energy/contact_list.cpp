@@ -18,12 +18,14 @@ bool ContactList::covers(const State& state) const {
   Eigen::Vector3d stretch = Eigen::Vector3d::Ones();
   for (int c = 0; c < 3; ++c)
     if (state.box.periodic(c)) stretch[c] = state.box.length[c] / reference_box_.length[c];
-  double u_max = 0.0;
-  for (std::size_t i = 0; i < reference_.size(); ++i) {
-    const Eigen::Vector3d u = state.box.minimum_image(state.position[i] - stretch.cwiseProduct(reference_[i]));
-    u_max = std::max(u_max, u.norm());
-  }
-  return stretch.minCoeff() * (contact_ + built_skin_) - 2.0 * u_max >= contact_;
+  // Once per evaluation over every sphere: MinimumImage's inlined rounding and one square root
+  // at the end (sqrt is monotonic, so the largest norm is the root of the largest square), not a
+  // libm rounding, three divisions and a root per sphere (5 % of an L-BFGS run on the peer problem).
+  const MinimumImage image(state.box);
+  double u2_max = 0.0;
+  for (std::size_t i = 0; i < reference_.size(); ++i)
+    u2_max = std::max(u2_max, image(state.position[i] - stretch.cwiseProduct(reference_[i])).squaredNorm());
+  return stretch.minCoeff() * (contact_ + built_skin_) - 2.0 * std::sqrt(u2_max) >= contact_;
 }
 
 void ContactList::rebuild(const State& state) {

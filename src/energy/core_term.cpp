@@ -40,6 +40,7 @@ struct CorePair {
     const int ti = dofs.translation[i], tj = dofs.translation[j], ts = dofs.box_strain;
     out.add_vector(ti, -g);
     out.add_vector(tj, g);
+    if (ts < 0 && out.need != Need::hessian) return;  // no strain product (a call per contact) to compute
     const Eigen::Vector3d ec = strain * c;
     if (ts >= 0) out.add_gradient(ts, g.dot(ec));
     if (out.need != Need::hessian) return;
@@ -74,11 +75,15 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     CoreResult result;
     CompensatedSum energy;
   };
-  auto chunk = [&](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+  // Plain pointers, captured by value: through references the compiler reloaded both vectors' data
+  // pointers at every candidate, since the assembly's stores might have moved them.
+  const std::pair<int, int>* const pairs = candidates->data();
+  const Eigen::Vector3d* const x = state.position.data();
+  auto chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
     CorePair pair{dofs, model, into, strain, {}, {}};
     for (std::size_t k = begin; k < end; ++k) {
-      const auto [i, j] = (*candidates)[k];
-      const Eigen::Vector3d c = image(state.position[j] - state.position[i]);
+      const auto [i, j] = pairs[k];
+      const Eigen::Vector3d c = image(x[j] - x[i]);
       if (c.squaredNorm() < contact2) pair(i, j, c);
     }
     part = {pair.result, pair.energy};

@@ -51,13 +51,17 @@ class MinimumImage {
       inverse_[c] = periodic_[c] ? 1.0 / box.length[c] : 0.0;
     }
   }
-  Eigen::Vector3d operator()(Eigen::Vector3d d) const {
-    for (int c = 0; c < 3; ++c)
-      if (periodic_[c]) d[c] -= length_[c] * nearest_integer(d[c] * inverse_[c]);
-    return d;
+  /// Component by component in registers: a loop over d's entries kept d in memory, and reading
+  /// it back whole after three 8-byte stores defeated store forwarding (16 % of the candidate loop
+  /// of an L-BFGS run on frictionless spheres sat on that load, `perf annotate`).
+  Eigen::Vector3d operator()(const Eigen::Vector3d& d) const {
+    return Eigen::Vector3d(shortest(d.x(), 0), shortest(d.y(), 1), shortest(d.z(), 2));
   }
 
  private:
+  double shortest(double v, int c) const {
+    return periodic_[c] ? v - length_[c] * nearest_integer(v * inverse_[c]) : v;
+  }
   /// std::nearbyint in the default rounding mode (ties to even, the sign of zero kept).
   static double nearest_integer(double x) {
     constexpr double kTwo52 = 4503599627370496.0;  // from here on every double is an integer
