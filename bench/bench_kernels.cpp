@@ -96,7 +96,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   row.gradient = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::gradient); });
   row.hessian = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::hessian); });
   Eigen::SparseMatrix<double> h;
-  row.matrix = time_median(repeat, [&] { h = oedo::detail::upper_from_triplets(ev.triplets, dofs.size); });
+  row.matrix = time_median(repeat, [&] { h = oedo::detail::upper_from_triplets(ev.triplets, dofs.size, threads); });
   row.nnz = static_cast<int>(h.nonZeros());
 
   // Factorize H + mu I with a shift large enough to be positive definite (as Newton's first try

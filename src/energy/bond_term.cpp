@@ -116,6 +116,9 @@ double add_bond_energy(const State& state, const DofMap& dofs, const Model& mode
   const auto& pairs = grouped.pairs();
   const auto& pins = grouped.pins();
   const bool hessian = out.need == Need::hessian;
+  // A scene without bonds (frictionless spheres) would still pay the rotation matrices below:
+  // 1.2 % of an L-BFGS run on the peer problem.
+  if (pairs.empty()) return 0.0;
 
   // Rotation matrices once per sphere instead of two quaternion products per bond.
   std::vector<Eigen::Matrix3d> rotation(state.size());

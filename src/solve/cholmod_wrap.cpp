@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <memory>
 #include <stdexcept>
 
 namespace oedo::detail {
@@ -104,27 +105,19 @@ Eigen::VectorXd CholmodFactor::solve(const Eigen::VectorXd& b, int sys) {
   return x.vector();
 }
 
-Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n) {
-  std::vector<int> start(n + 1, 0);
-  for (const auto& t : triplets)
-    if (t.row() <= t.col()) ++start[t.col() + 1];
-  for (int c = 0; c < n; ++c) start[c + 1] += start[c];
-  std::vector<int> row(start[n]), next(start.begin(), start.end() - 1);
-  std::vector<double> value(start[n]);
-  for (const auto& t : triplets) {
-    if (t.row() > t.col()) continue;
-    const int k = next[t.col()]++;
-    row[k] = t.row();
-    value[k] = t.value();
-  }
-  // Merge duplicates column by column; slot[r] is where row r went in the current column.
-  std::vector<int> slot(n, -1), out_row;
-  std::vector<double> out_value;
-  std::vector<int> outer(n + 1, 0);
-  out_row.reserve(triplets.size() / 4);
-  out_value.reserve(triplets.size() / 4);
+namespace {
+
+/// Columns [begin, end) of triplets bucketed by column (start, row, value: a counting sort, each
+/// column's entries in triplet order): duplicates summed in that order, rows sorted, written from
+/// out_row / out_value on; size[c - begin] = the column's entries. slot: n entries, any content.
+/// Plain restrict pointers: through vectors the compiler could not tell the outputs from the
+/// inputs and reloaded them at every entry (10 % slower than the same loop inlined by hand).
+void merge_columns(int begin, int end, const int* __restrict start, const int* __restrict row,
+                   const double* __restrict value, int* __restrict slot, int* __restrict out_row,
+                   double* __restrict out_value, int* __restrict size) {
+  // slot[r] is where row r went in the current column, trusted only if it points at r.
   std::vector<std::pair<int, double>> column;
-  for (int c = 0; c < n; ++c) {
+  for (int c = begin; c < end; ++c) {
     column.clear();
     for (int k = start[c]; k < start[c + 1]; ++k) {
       const int r = row[k];
@@ -137,17 +130,136 @@ Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet
     }
     std::sort(column.begin(), column.end());
     for (const auto& [r, v] : column) {
-      out_row.push_back(r);
-      out_value.push_back(v);
+      *out_row++ = r;
+      *out_value++ = v;
     }
-    outer[c + 1] = static_cast<int>(out_row.size());
+    size[c - begin] = static_cast<int>(column.size());
   }
+}
+
+/// Storage the caller overwrites whole: no zero fill (a few megabytes per Hessian at N = 500).
+template <class T>
+std::unique_ptr<T[]> uninitialized(std::size_t n) {
+  return std::unique_ptr<T[]>(new T[n]);
+}
+
+Eigen::SparseMatrix<double> compressed(int n, const std::vector<int>& size) {
   Eigen::SparseMatrix<double> h(n, n);
-  h.resizeNonZeros(static_cast<Eigen::Index>(out_row.size()));
-  std::copy(outer.begin(), outer.end(), h.outerIndexPtr());
-  std::copy(out_row.begin(), out_row.end(), h.innerIndexPtr());
-  std::copy(out_value.begin(), out_value.end(), h.valuePtr());
+  int* outer = h.outerIndexPtr();
+  outer[0] = 0;
+  for (int c = 0; c < n; ++c) outer[c + 1] = outer[c] + size[c];
+  h.resizeNonZeros(static_cast<Eigen::Index>(outer[n]));
   return h;
+}
+
+Eigen::SparseMatrix<double> upper_from_triplets_serial(const std::vector<Eigen::Triplet<double>>& triplets, int n) {
+  std::vector<int> start(n + 1, 0);
+  for (const auto& t : triplets)
+    if (t.row() <= t.col()) ++start[t.col() + 1];
+  for (int c = 0; c < n; ++c) start[c + 1] += start[c];
+  const auto row = uninitialized<int>(start[n]);
+  const auto value = uninitialized<double>(start[n]);
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for (const auto& t : triplets) {
+    if (t.row() > t.col()) continue;
+    const int k = next[t.col()]++;
+    row[k] = t.row();
+    value[k] = t.value();
+  }
+  std::vector<int> slot(n, -1), size(n);
+  const auto out_row = uninitialized<int>(start[n]);
+  const auto out_value = uninitialized<double>(start[n]);
+  merge_columns(0, n, start.data(), row.get(), value.get(), slot.data(), out_row.get(), out_value.get(), size.data());
+  Eigen::SparseMatrix<double> h = compressed(n, size);
+  std::copy(out_row.get(), out_row.get() + h.nonZeros(), h.innerIndexPtr());
+  std::copy(out_value.get(), out_value.get() + h.nonZeros(), h.valuePtr());
+  return h;
+}
+
+/// The serial conversion's three passes, each split over threads so that every column still sees
+/// its triplets in triplet order: part t counts its share of the triplets per column, scatters them
+/// behind the parts before it, and merges a range of columns holding about its share of the
+/// entries (a rotation's column holds more than a translation's). Bit-identical to the serial result.
+Eigen::SparseMatrix<double> upper_from_triplets_parallel(const std::vector<Eigen::Triplet<double>>& triplets, int n,
+                                                          int parts) {
+  // Each part's loops run on local pointers and bounds, like the serial ones: through the shared
+  // variables of an OpenMP region the compiler reloaded them at every triplet (two threads took
+  // longer over a pass than one).
+  const Eigen::Triplet<double>* const all = triplets.data();
+  std::vector<std::size_t> first_triplet(parts + 1);
+  for (int t = 0; t <= parts; ++t) first_triplet[t] = triplets.size() * t / parts;
+  std::vector<std::vector<int>> next(parts, std::vector<int>(n, 0));  // per part and column: its next slot
+#pragma omp parallel for schedule(static, 1) num_threads(parts)
+  for (int t = 0; t < parts; ++t) {
+    int* const count = next[t].data();
+    const Eigen::Triplet<double>* const end = all + first_triplet[t + 1];
+    for (const Eigen::Triplet<double>* tr = all + first_triplet[t]; tr != end; ++tr)
+      if (tr->row() <= tr->col()) ++count[tr->col()];
+  }
+  std::vector<int> start(n + 1, 0);
+  for (int c = 0; c < n; ++c) {
+    int at = start[c];
+    for (int t = 0; t < parts; ++t) {
+      const int here = next[t][c];
+      next[t][c] = at;
+      at += here;
+    }
+    start[c + 1] = at;
+  }
+  std::vector<int> first_column(parts + 1, n);
+  for (int t = 0; t < parts; ++t)
+    first_column[t] = static_cast<int>(std::lower_bound(start.begin(), start.end() - 1,
+                                                        static_cast<long>(start[n]) * t / parts) - start.begin());
+  const auto row = uninitialized<int>(start[n]);
+  const auto value = uninitialized<double>(start[n]);
+  const auto out_row = uninitialized<int>(start[n]);
+  const auto out_value = uninitialized<double>(start[n]);
+  std::vector<int> size(n);
+#pragma omp parallel num_threads(parts)
+  {
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < parts; ++t) {
+      int* const mine = next[t].data();
+      int* const rows = row.get();
+      double* const values = value.get();
+      const Eigen::Triplet<double>* const end = all + first_triplet[t + 1];
+      for (const Eigen::Triplet<double>* tr = all + first_triplet[t]; tr != end; ++tr) {
+        if (tr->row() > tr->col()) continue;
+        const int at = mine[tr->col()]++;
+        rows[at] = tr->row();
+        values[at] = tr->value();
+      }
+    }
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < parts; ++t) {
+      // Each part writes its columns' merged entries from where its first column's entries began:
+      // merging never lengthens a column, so the parts cannot overlap.
+      std::vector<int> slot(n, -1);
+      const int begin = first_column[t], end = first_column[t + 1];
+      merge_columns(begin, end, start.data(), row.get(), value.get(), slot.data(), out_row.get() + start[begin],
+                    out_value.get() + start[begin], size.data() + begin);
+    }
+  }
+  Eigen::SparseMatrix<double> h = compressed(n, size);
+#pragma omp parallel for schedule(static, 1) num_threads(parts)
+  for (int t = 0; t < parts; ++t) {
+    const int from = start[first_column[t]], at = h.outerIndexPtr()[first_column[t]];
+    const int count = h.outerIndexPtr()[first_column[t + 1]] - at;
+    std::copy(out_row.get() + from, out_row.get() + from + count, h.innerIndexPtr() + at);
+    std::copy(out_value.get() + from, out_value.get() + from + count, h.valuePtr() + at);
+  }
+  return h;
+}
+
+}  // namespace
+
+Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n,
+                                                int threads) {
+  // Below a few thousand triplets a parallel region costs more than it saves.
+  constexpr std::size_t kParallelFrom = 4096;
+  if (threads <= 1 || triplets.size() < kParallelFrom || n < threads)
+    return upper_from_triplets_serial(triplets, n);
+  return upper_from_triplets_parallel(triplets, n, threads);
 }
 
 bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group,

@@ -83,8 +83,10 @@ class CholmodFactor {
 
 /// Sums the triplets on and above the diagonal (all of an Evaluation's) into a compressed n x n
 /// upper triangle (rows sorted); any below it are skipped. Use it through
-/// selfadjointView<Eigen::Upper>().
-Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n);
+/// selfadjointView<Eigen::Upper>(). Duplicates are summed in triplet order, so the result is the
+/// same bit for bit on any number of threads.
+Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet<double>>& triplets, int n,
+                                                int threads = 1);
 
 /// The upper triangle of a symmetric n x n matrix, stored for CHOLMOD, whose pattern is the union
 /// of full blocks between dof groups (a sphere's translation, its rotation, a wall, the box) that

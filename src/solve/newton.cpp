@@ -306,7 +306,7 @@ void Solver::restart_duals() {
 Eigen::SparseMatrix<double> Solver::step_hessian(Evaluation& ev, const std::vector<BarrierContact>& contacts) const {
   const std::size_t own = ev.triplets.size();
   if (opt_.barrier_duals) duals_.add_correction(contacts, ev.triplets);
-  Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev.triplets, n_);
+  Eigen::SparseMatrix<double> h = detail::upper_from_triplets(ev.triplets, n_, enthalpy_.threads());
   ev.triplets.resize(own);
   return h;
 }

@@ -75,6 +75,9 @@ class Enthalpy {
   /// order of the candidate list, then the walls by sphere: a function of the state alone.
   std::vector<BarrierContact> barrier_contacts(const State& state, const DofMap& dofs) const;
   double pressure() const { return pressure_; }
+  /// The thread count of the bond and core terms, which the solvers' assembly of the Hessian
+  /// from its triplets shares.
+  int threads() const { return threads_; }
   const Model& model() const { return model_; }
   /// How often the core's candidate contacts were searched anew (a diagnostic).
   int contact_searches() const { return contacts_.rebuilds(); }
