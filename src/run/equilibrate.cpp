@@ -135,10 +135,12 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
                   kTakeOverBarrierStiffening * lbfgs_stiffness(state, dofs, model, 0.0);
   }
   MinimizeSummary finish;
+  int newton_runs = 0;
   for (;;) {
     const int left = solver.max_iterations - newton_total.iterations;
     o.max_iterations = takeover_on ? std::min(solver.newton_patience, left) : left;
     finish = minimize_newton(state, dofs, enthalpy, o);
+    ++newton_runs;
     add(newton_total, finish);
     if (!takeover_on || finish.termination != Termination::max_iterations ||
         newton_total.iterations >= solver.max_iterations)
@@ -156,6 +158,9 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   finish.iterations = newton_total.iterations + lbfgs_total.iterations;
   finish.evaluations = newton_total.evaluations + lbfgs_total.evaluations;
   finish.seconds = newton_total.seconds + lbfgs_total.seconds;
+  // Newton's message counts its last run only.
+  if (newton_runs > 1)
+    finish.message += fmt::format(" (Newton in {} runs, {} iterations in all)", newton_runs, newton_total.iterations);
   if (lbfgs_legs == 1)
     finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", lbfgs_total.residual.relative,
                                   lbfgs_total.evaluations);

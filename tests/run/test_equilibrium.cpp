@@ -469,6 +469,13 @@ TEST(NewtonPatience, HandsASlowFirstPassToLbfgsWithinItsBudget) {
   EXPECT_GT(evaluations, 0) << m;
   // + 1 per run: minimize_lbfgs evaluates the state it returns once more, for the report.
   EXPECT_LE(evaluations, runs * (static_cast<int>(std::ceil(budget * dofs)) + 1)) << m;
+  // Each take-over restarts Newton; the message counts every run's iterations, as the step does.
+  ASSERT_TRUE(std::regex_search(m, hit, std::regex(R"(Newton in (\d+) runs, (\d+) iterations in all)"))) << m;
+  EXPECT_GE(std::stoi(hit[1]), runs + 1) << m;  // one after each take-over
+  const int newton_iterations = std::stoi(hit[2]);
+  EXPECT_LT(newton_iterations, taken_over.last.iterations) << "the pass's count adds L-BFGS's: " << m;
+  ASSERT_TRUE(std::regex_search(m, hit, std::regex(R"(after (\d+) iterations)"))) << m;
+  EXPECT_LT(std::stoi(hit[1]), newton_iterations) << "the last run alone: " << m;
 }
 
 // Where Newton is below solver.lbfgs_approach within its patience, nothing changes: the same
