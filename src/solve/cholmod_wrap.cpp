@@ -339,10 +339,14 @@ void UpperBlockMatrix::fill(const Eigen::SparseMatrix<double>& h, const Eigen::V
   auto s = [&](int d) { return scale.size() > 0 ? scale[d] : 1.0; };
   for (int c = 0; c < n; ++c) {
     if (is_pinned(c)) continue;
+    // Both columns' rows are sorted and the pattern's hold h's: one walk down the pattern's column,
+    // instead of a binary search per entry (2.5 % of a Newton pass, `perf`).
+    const int *pos = ai + ap[c], *end = ai + ap[c + 1];
     for (Eigen::SparseMatrix<double>::InnerIterator it(h, c); it; ++it) {
       const int r = static_cast<int>(it.row());
-      if (r > c || is_pinned(r)) continue;
-      const int* pos = std::lower_bound(ai + ap[c], ai + ap[c + 1], r);
+      if (r > c) break;
+      if (is_pinned(r)) continue;
+      while (pos + 1 < end && *pos < r) ++pos;
       ax[pos - ai] += s(r) * s(c) * it.value();
     }
   }
