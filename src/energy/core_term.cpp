@@ -26,7 +26,9 @@ struct CorePair {
     return result;
   }
 
-  void operator()(int i, int j, const Eigen::Vector3d& c) {
+  // Inlined into the candidate loop: as a call it saved and restored six registers and a
+  // 440-byte frame per contact, and the gradient cost 1.3x more (bench/README.md, session 20).
+  [[gnu::always_inline]] void operator()(int i, int j, const Eigen::Vector3d& c) {
     const double r = c.norm(), delta = 2.0 * model.a - r;
     const ScalarLaw law = core_law(delta, model);
     energy.add(law.value);
