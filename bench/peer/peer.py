@@ -59,6 +59,10 @@ DEFAULT_LAMMPS = "fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-f
 OEDO_KINDS = {
     "newton": {"solver.kind": "newton"},
     "lbfgs": {"solver.kind": "lbfgs"},
+    # Five correction pairs instead of ten: oedo's counterpart of LAMMPS's second timestep. At
+    # N = 4000 it was the faster at phi = 0.70 (3.86 s against 4.78 s) and far the slower at 0.645
+    # (15.3 s against 8.1 s; session 20).
+    "lbfgs-m5": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5"},
     "lbfgs-pre": {"solver.kind": "lbfgs", "solver.lbfgs_precondition_every": "100"},
     "lbfgs-newton": {"solver.kind": "newton", "solver.lbfgs_approach": "1e-6", "solver.lbfgs_approach_from": "0",
                      "solver.lbfgs_approach_budget": "1e6", "solver.lbfgs_approach_precondition_every": "0"},
@@ -284,7 +288,12 @@ def summaries(cases):
             continue
         best = min(lam, key=lambda r: r["solver"])
         bestw = min(lam, key=lambda r: r["wall"])
-        for code in ("oedo newton", "oedo lbfgs"):
+        codes = ["oedo newton", "oedo lbfgs"]
+        if oed:  # and oedo's best row, as LAMMPS's best is its best setting
+            fastest = min(oed.values(), key=lambda r: r["solver"])["code"]
+            if fastest not in codes:
+                codes.append(fastest)
+        for code in codes:
             if code not in oed:
                 if code in status:
                     m = re.match(r"timeout (\S+) s", status[code])
