@@ -87,10 +87,22 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
 }
 
 std::vector<std::pair<int, int>> CellList::sorted_pairs() const {
-  std::vector<std::pair<int, int>> pairs;
-  for_each_pair([&](int i, int j, const Eigen::Vector3d&) { pairs.emplace_back(i, j); });
-  std::sort(pairs.begin(), pairs.end());
-  return pairs;
+  std::vector<std::pair<int, int>> found;
+  for_each_pair([&](int i, int j, const Eigen::Vector3d&) { found.emplace_back(i, j); });
+  // Two stable counting sorts, by j and then by i, instead of a comparison sort: the same order
+  // in O(pairs + spheres) (std::sort was a quarter of a Verlet-list rebuild, `perf`).
+  const int n = static_cast<int>(positions_->size());
+  std::vector<std::pair<int, int>> by_j(found.size()), sorted(found.size());
+  auto counting_sort = [n](const std::vector<std::pair<int, int>>& in, std::vector<std::pair<int, int>>& out,
+                           auto key) {
+    std::vector<int> next(n + 1, 0);
+    for (const auto& p : in) ++next[key(p) + 1];
+    for (int k = 0; k < n; ++k) next[k + 1] += next[k];
+    for (const auto& p : in) out[next[key(p)]++] = p;
+  };
+  counting_sort(found, by_j, [](const std::pair<int, int>& p) { return p.second; });
+  counting_sort(by_j, sorted, [](const std::pair<int, int>& p) { return p.first; });
+  return sorted;
 }
 
 }  // namespace oedo

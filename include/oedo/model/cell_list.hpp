@@ -18,6 +18,7 @@ class CellList {
   template <class F>
   void for_each_pair(F&& f) const {
     const double cut2 = cutoff_ * cutoff_;
+    const MinimumImage image(box_);  // PeriodicBox::minimum_image divides and calls libm per pair
     for (std::size_t o = 0; o < occupied_.size(); ++o) {
       const int c = occupied_[o];
       for (int k = neighbour_start_[o]; k < neighbour_start_[o + 1]; ++k) {
@@ -27,7 +28,7 @@ class CellList {
           const int i = sorted_[a];
           for (int b = (nb == c ? a + 1 : start_[nb]); b < start_[nb + 1]; ++b) {
             int u = i, v = sorted_[b];
-            Eigen::Vector3d d = box_.minimum_image((*positions_)[v] - (*positions_)[u]);
+            Eigen::Vector3d d = image((*positions_)[v] - (*positions_)[u]);
             if (d.squaredNorm() >= cut2) continue;
             if (u > v) {
               std::swap(u, v);
