@@ -152,35 +152,12 @@ Eigen::SparseMatrix<double> compressed(int n, const std::vector<int>& size) {
   return h;
 }
 
-Eigen::SparseMatrix<double> upper_from_triplets_serial(const std::vector<Eigen::Triplet<double>>& triplets, int n) {
-  std::vector<int> start(n + 1, 0);
-  for (const auto& t : triplets)
-    if (t.row() <= t.col()) ++start[t.col() + 1];
-  for (int c = 0; c < n; ++c) start[c + 1] += start[c];
-  const auto row = uninitialized<int>(start[n]);
-  const auto value = uninitialized<double>(start[n]);
-  std::vector<int> next(start.begin(), start.end() - 1);
-  for (const auto& t : triplets) {
-    if (t.row() > t.col()) continue;
-    const int k = next[t.col()]++;
-    row[k] = t.row();
-    value[k] = t.value();
-  }
-  std::vector<int> slot(n, -1), size(n);
-  const auto out_row = uninitialized<int>(start[n]);
-  const auto out_value = uninitialized<double>(start[n]);
-  merge_columns(0, n, start.data(), row.get(), value.get(), slot.data(), out_row.get(), out_value.get(), size.data());
-  Eigen::SparseMatrix<double> h = compressed(n, size);
-  std::copy(out_row.get(), out_row.get() + h.nonZeros(), h.innerIndexPtr());
-  std::copy(out_value.get(), out_value.get() + h.nonZeros(), h.valuePtr());
-  return h;
-}
-
-/// The serial conversion's three passes, each split over threads so that every column still sees
-/// its triplets in triplet order: part t counts its share of the triplets per column, scatters them
-/// behind the parts before it, and merges a range of columns holding about its share of the
-/// entries (a rotation's column holds more than a translation's). Bit-identical to the serial result.
-Eigen::SparseMatrix<double> upper_from_triplets_parallel(const std::vector<Eigen::Triplet<double>>& triplets, int n,
+/// A counting sort of the triplets by column, then each column's duplicates merged, the passes
+/// split into `parts` on as many threads so that every column still sees its triplets in triplet
+/// order: part t counts its share of the triplets per column, scatters them behind the parts before
+/// it, and merges a range of columns holding about its share of the entries (a rotation's column
+/// holds more than a translation's). Any number of parts gives the one-part result bit for bit.
+Eigen::SparseMatrix<double> upper_from_triplets_in_parts(const std::vector<Eigen::Triplet<double>>& triplets, int n,
                                                           int parts) {
   // Each part's loops run on local pointers and bounds, like the serial ones: through the shared
   // variables of an OpenMP region the compiler reloaded them at every triplet (two threads took
@@ -189,7 +166,7 @@ Eigen::SparseMatrix<double> upper_from_triplets_parallel(const std::vector<Eigen
   std::vector<std::size_t> first_triplet(parts + 1);
   for (int t = 0; t <= parts; ++t) first_triplet[t] = triplets.size() * t / parts;
   std::vector<std::vector<int>> next(parts, std::vector<int>(n, 0));  // per part and column: its next slot
-#pragma omp parallel for schedule(static, 1) num_threads(parts)
+#pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
   for (int t = 0; t < parts; ++t) {
     int* const count = next[t].data();
     const Eigen::Triplet<double>* const end = all + first_triplet[t + 1];
@@ -215,7 +192,7 @@ Eigen::SparseMatrix<double> upper_from_triplets_parallel(const std::vector<Eigen
   const auto out_row = uninitialized<int>(start[n]);
   const auto out_value = uninitialized<double>(start[n]);
   std::vector<int> size(n);
-#pragma omp parallel num_threads(parts)
+#pragma omp parallel num_threads(parts) if (parts > 1)
   {
 #pragma omp for schedule(static, 1)
     for (int t = 0; t < parts; ++t) {
@@ -241,7 +218,7 @@ Eigen::SparseMatrix<double> upper_from_triplets_parallel(const std::vector<Eigen
     }
   }
   Eigen::SparseMatrix<double> h = compressed(n, size);
-#pragma omp parallel for schedule(static, 1) num_threads(parts)
+#pragma omp parallel for schedule(static, 1) num_threads(parts) if (parts > 1)
   for (int t = 0; t < parts; ++t) {
     const int from = start[first_column[t]], at = h.outerIndexPtr()[first_column[t]];
     const int count = h.outerIndexPtr()[first_column[t + 1]] - at;
@@ -257,9 +234,8 @@ Eigen::SparseMatrix<double> upper_from_triplets(const std::vector<Eigen::Triplet
                                                 int threads) {
   // Below a few thousand triplets a parallel region costs more than it saves.
   constexpr std::size_t kParallelFrom = 4096;
-  if (threads <= 1 || triplets.size() < kParallelFrom || n < threads)
-    return upper_from_triplets_serial(triplets, n);
-  return upper_from_triplets_parallel(triplets, n, threads);
+  const bool parallel = threads > 1 && triplets.size() >= kParallelFrom && n >= threads;
+  return upper_from_triplets_in_parts(triplets, n, parallel ? threads : 1);
 }
 
 bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, const std::vector<int>& group,
