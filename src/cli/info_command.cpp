@@ -27,6 +27,7 @@ void add_info_command(CLI::App& app) {
     const int shown = *snapshot < 0 ? count - 1 : *snapshot;
     std::string out = fmt::format("file            {}  (oedo {}, schema {}, seed {})\n", *path, header.oedo_version,
                                   header.schema_version, header.seed);
+    if (!header.blas.empty()) out += fmt::format("blas            {}\n", header.blas);
     out += fmt::format("snapshot        {} of 0..{}\n", shown, count - 1);
     out += summary_text(state, model, pressure);
     std::fputs(out.c_str(), stdout);

@@ -7,6 +7,7 @@
 
 #include "oedo/io/output_file.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/blas_library.hpp"
 
 namespace oedo::cli {
 
@@ -31,6 +32,7 @@ inline RunHeader make_header(const Scene& scene) {
   RunHeader header;
   header.scene_toml = scene_to_toml(scene);
   header.seed = scene.seed;
+  header.blas = blas_description();
   return header;
 }
 

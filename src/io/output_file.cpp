@@ -140,6 +140,7 @@ OutputFile OutputFile::create(const fs::path& path, const RunHeader& header, con
     h5::write_attribute(w, root.get(), "seed", header.seed);
     h5::write_attribute(w, root.get(), "units", header.units);
     h5::write_attribute(w, root.get(), "created_by", std::string("oedo ") + kVersion);
+    if (!header.blas.empty()) h5::write_attribute(w, root.get(), "blas", header.blas);
   }
   std::vector<double> pins;
   pins.reserve(3 * state.pins().size());

@@ -133,6 +133,8 @@ RunHeader read_header(const std::filesystem::path& path) {
   header.seed = h5::read_u64_attribute(w, root.get(), layout::kRoot, "seed");
   header.units = h5::read_string_attribute(w, root.get(), layout::kRoot, "units");
   header.oedo_version = h5::read_string_attribute(w, root.get(), layout::kRoot, "oedo_version");
+  if (h5::attribute_exists(root.get(), "blas"))  // files of session 20 on
+    header.blas = h5::read_string_attribute(w, root.get(), layout::kRoot, "blas");
   return header;
 }
 

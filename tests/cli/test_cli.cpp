@@ -79,6 +79,12 @@ TEST_F(Cli, BuildInfoExport) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("N               2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("bonds"), std::string::npos);
+  // The file names the BLAS of the process that wrote it, as --version does.
+  const Result version = run("--version");
+  const std::size_t at = version.output.find("blas: ");
+  ASSERT_NE(at, std::string::npos) << version.output;
+  const std::string blas = version.output.substr(at + 6, version.output.find('\n', at) - at - 6);
+  EXPECT_NE(r.output.find("blas            " + blas + "\n"), std::string::npos) << r.output;
   for (const char* ext : {".vtk", ".xyz"}) {
     const std::string out = path(std::string("two") + ext);
     r = run("export " + h5 + " -o " + out);

@@ -51,6 +51,16 @@ TEST_F(RoundTrip, HeaderKeepsSceneSeedAndUnits) {
   EXPECT_EQ(back.oedo_version, std::string(kVersion));
   EXPECT_EQ(back.schema_version, kSchemaVersion);
   EXPECT_EQ(snapshot_count(path), 0);
+  EXPECT_EQ(back.blas, "") << "a header without a BLAS writes none";
+}
+
+TEST_F(RoundTrip, HeaderKeepsTheBlasOfTheCreatingProcess) {
+  const auto path = file("run.h5");
+  RunHeader header = test_header();
+  header.blas = "/usr/lib/x86_64-linux-gnu/openblas-serial/libblas.so.3, OpenBLAS Haswell kernels (set by OPENBLAS_CORETYPE)";
+  OutputFile out = OutputFile::create(path, header, random_state(3, 4, 1));
+  out.commit();
+  EXPECT_EQ(read_header(path).blas, header.blas);
 }
 
 TEST_F(RoundTrip, SnapshotAttributesKeepEveryBit) {

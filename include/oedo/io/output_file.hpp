@@ -23,6 +23,9 @@ struct RunHeader {
   std::string scene_toml;  ///< the full scene, as TOML text, enough to rerun or resume
   std::uint64_t seed = 0;
   std::string units = kUnitsText;
+  /// The BLAS and its kernels of the process that created the file (blas_description), so that its
+  /// timings say what they ran on; not written when empty, "" when read from a file without it.
+  std::string blas;
   // Filled by read_header(); create() ignores them and writes this build's values.
   std::string oedo_version;
   int schema_version = 0;
