@@ -159,9 +159,9 @@ Eigen::SparseMatrix<double> compressed(int n, const std::vector<int>& size) {
 /// holds more than a translation's). Any number of parts gives the one-part result bit for bit.
 Eigen::SparseMatrix<double> upper_from_triplets_in_parts(const std::vector<Eigen::Triplet<double>>& triplets, int n,
                                                           int parts) {
-  // Each part's loops run on local pointers and bounds, like the serial ones: through the shared
-  // variables of an OpenMP region the compiler reloaded them at every triplet (two threads took
-  // longer over a pass than one).
+  // Each part's loops run on local pointers and bounds: through the shared variables of an OpenMP
+  // region the compiler reloaded them at every triplet (two threads took longer over a pass than
+  // one).
   const Eigen::Triplet<double>* const all = triplets.data();
   std::vector<std::size_t> first_triplet(parts + 1);
   for (int t = 0; t <= parts; ++t) first_triplet[t] = triplets.size() * t / parts;
