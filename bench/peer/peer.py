@@ -3,8 +3,13 @@
 in a fixed cubic periodic box, minimized from a random start to a force 2-norm below 1e-12.
 
 Usually run through run_peer.sh. Usage:
-    peer.py [--n N ...] [--phi PHI ...] [--seed S] [--timeout SECONDS] [--work DIR]
+    peer.py [--n N ...] [--phi PHI ...] [--seeds S ...] [--timeout SECONDS] [--work DIR]
             [--lammps CONFIG,...] [--oedo KIND,...] [--results FILE]
+
+Every minimizer's path from a start near jamming is chaotic: one ulp of oedo's tolerance (which
+scales L-BFGS's variables) took N = 4000, phi = 0.645, seed 1 from 9018 to 26149 iterations, and
+FIRE's count jumps with its timestep. So with several --seeds (one random start each) the summary
+compares medians over the starts, and the ratio is that of the medians.
 
 Environment: OEDO (oedo binary, default build/oedo of the repository), LMP (LAMMPS binary,
 default lmp). Every run is serial and gets OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1; runs are
@@ -241,7 +246,7 @@ def fmt(v, spec, missing="-"):
     return missing if v is None else format(v, spec)
 
 
-HEADER = ["N", "phi", "code / minimizer", "status", "iter", "f-evals", "E/N [k d^2]", "|F|_2 [k d]",
+HEADER = ["N", "phi", "seed", "code / minimizer", "status", "iter", "f-evals", "E/N [k d^2]", "|F|_2 [k d]",
           "solver cpu s", "solver wall s", "wall s", "cpu s", "solver cpu / oedo-newton", "wall / oedo-newton"]
 
 
@@ -252,7 +257,7 @@ def table_rows(rows):
         ratio = r.get("solver") / ref["solver"] if r.get("solver") and ref.get("solver") else None
         wratio = r["wall"] / ref["wall"] if ref.get("wall") and r.get("solver") else None
         code = r["code"] + ("" if r["exact"] else " (inexact law)")
-        out.append([str(r["N"]), f"{r['phi']:g}", code, r["status"], fmt(r.get("iterations"), "d"),
+        out.append([str(r["N"]), f"{r['phi']:g}", str(r["seed"]), code, r["status"], fmt(r.get("iterations"), "d"),
                     fmt(r.get("evaluations"), "d"), fmt(r.get("epp"), ".10e"), fmt(r.get("fnorm"), ".2e"),
                     fmt(r.get("solver"), ".3f"), fmt(r.get("solver_wall"), ".3f"), fmt(r["wall"], ".3f"),
                     fmt(r["cpu"], ".3f"),
@@ -263,10 +268,10 @@ def table_rows(rows):
 def print_text(rows, file=sys.stdout):
     body = table_rows(rows)
     widths = [max(len(h), *(len(b[i]) for b in body)) if body else len(h) for i, h in enumerate(HEADER)]
-    print("  ".join(h.rjust(w) if i not in (2, 3) else h.ljust(w) for i, (h, w) in enumerate(zip(HEADER, widths))),
+    print("  ".join(h.rjust(w) if i not in (3, 4) else h.ljust(w) for i, (h, w) in enumerate(zip(HEADER, widths))),
           file=file)
     for b in body:
-        print("  ".join(c.rjust(w) if i not in (2, 3) else c.ljust(w) for i, (c, w) in enumerate(zip(b, widths))),
+        print("  ".join(c.rjust(w) if i not in (3, 4) else c.ljust(w) for i, (c, w) in enumerate(zip(b, widths))),
               file=file)
 
 
@@ -274,43 +279,89 @@ def describe(speedup):
     return f"oedo {speedup:.3g}x faster" if speedup >= 1 else f"oedo {1 / speedup:.3g}x slower"
 
 
+def median(values):
+    v = sorted(values)
+    k = len(v) // 2
+    return v[k] if len(v) % 2 else 0.5 * (v[k - 1] + v[k])
+
+
+def per_code(rows):
+    """The rows of one case grouped by minimizer, each group in seed order."""
+    out = {}
+    for r in sorted(rows, key=lambda r: r["seed"]):
+        out.setdefault(r["code"], []).append(r)
+    return out
+
+
+def complete(group, seeds):
+    """Converged from every start of the case: only such a minimizer has a median to compare."""
+    return len(group) == len(seeds) and all(r.get("converged") for r in group)
+
+
+def medians_table(cases):
+    """Per case and minimizer: starts converged, median iterations and solver CPU, and its range."""
+    out = []
+    for (n, phi), rows in cases.items():
+        seeds = sorted({r["seed"] for r in rows})
+        for code, group in per_code(rows).items():
+            done = [r for r in group if r.get("converged")]
+            cpu = [r["solver"] for r in done]
+            its = [r["iterations"] for r in done]
+            out.append([str(n), f"{phi:g}", code, f"{len(done)} of {len(seeds)}",
+                        fmt(median(its) if its else None, ".0f"), fmt(median(cpu) if cpu else None, ".3f"),
+                        f"{min(cpu):.3f}-{max(cpu):.3f}" if cpu else "-"])
+    return out
+
+
+MEDIANS_HEADER = ["N", "phi", "code / minimizer", "converged", "median iter", "median solver cpu s",
+                  "solver cpu s, range"]
+
+
 def summaries(cases):
-    """Per case: oedo newton (and best oedo) against LAMMPS's best exact, converged minimizer."""
+    """Per case: oedo newton, oedo lbfgs and oedo's fastest row against LAMMPS's best exact minimizer,
+    by the median solver CPU over the case's starts (seeds). A minimizer takes part only if it
+    converged from every start; LAMMPS's best is the one with the smallest median."""
     lines = []
     for (n, phi), rows in cases.items():
-        lam = [r for r in rows if r["code"].startswith("lammps") and r["exact"] and r.get("converged")]
-        oed = {r["code"]: r for r in rows if r["code"].startswith("oedo") and r.get("converged")}
-        status = {r["code"]: r["status"] for r in rows}
-        # issue 5's targets, set for N = 4000: oedo Newton >= 5x LAMMPS's best at phi = 0.645, >= 3x at 0.70
+        seeds = sorted({r["seed"] for r in rows})
+        groups = per_code(rows)
+        med = {c: median([r["solver"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
+        medw = {c: median([r["wall"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
+        over = f"{len(seeds)} starts" if len(seeds) > 1 else f"seed {seeds[0]}"
+        # issue 5's targets, set for N = 4000: oedo >= 5x LAMMPS's best at phi = 0.645, >= 3x at 0.70
         target = None if n != 4000 else 5.0 if abs(phi - 0.645) < 1e-9 else 3.0 if abs(phi - 0.70) < 1e-9 else None
+        lam = [c for c in med if c.startswith("lammps") and groups[c][0]["exact"]]
         if not lam:
-            lines.append(f"N={n} phi={phi:g}: no LAMMPS minimizer reached |F|_2 < {FTOL:g}")
+            lines.append(f"N={n} phi={phi:g}: no LAMMPS minimizer reached |F|_2 < {FTOL:g} from every start")
             continue
-        best = min(lam, key=lambda r: r["solver"])
-        bestw = min(lam, key=lambda r: r["wall"])
+        best = min(lam, key=med.get)
+        bestw = min(lam, key=medw.get)
         codes = ["oedo newton", "oedo lbfgs"]
-        if oed:  # and oedo's best row, as LAMMPS's best is its best setting
-            fastest = min(oed.values(), key=lambda r: r["solver"])["code"]
+        oedo_rows = [c for c in med if c.startswith("oedo")]
+        if oedo_rows:  # and oedo's best row, as LAMMPS's best is its best setting
+            fastest = min(oedo_rows, key=med.get)
             if fastest not in codes:
                 codes.append(fastest)
         for code in codes:
-            if code not in oed:
-                if code in status:
-                    m = re.match(r"timeout (\S+) s", status[code])
-                    killed = next(r for r in rows if r["code"] == code)
-                    bound = (f": oedo more than {killed['cpu'] / best['solver']:.3g}x slower (the {killed['cpu']:.0f} s "
-                             f"of CPU it had when stopped)" if m else "")
-                    tgt = f"; target {target:g}x: not met" if target and code == "oedo newton" else ""
-                    lines.append(f"N={n} phi={phi:g}: {code} did not converge ({status[code]}); LAMMPS best "
-                                 f"{best['code']} {best['solver']:.3f} s{bound}{tgt}")
+            if code not in med:
+                if code in groups:
+                    failed = [r for r in groups[code] if not r.get("converged")]
+                    killed = next((r for r in failed if r["status"].startswith("timeout")), None)
+                    bound = (f": oedo more than {killed['cpu'] / med[best]:.3g}x slower (the {killed['cpu']:.0f} s "
+                             f"of CPU it had when stopped)" if killed else "")
+                    lines.append(f"N={n} phi={phi:g}: {code} did not converge from seed "
+                                 f"{', '.join(str(r['seed']) for r in failed) or '(missing)'} "
+                                 f"({failed[0]['status'] if failed else 'not run'}); LAMMPS best {best} "
+                                 f"{med[best]:.3f} s{bound}")
                 continue
-            o = oed[code]
-            s = best["solver"] / o["solver"]  # solver CPU time
-            w = bestw["wall"] / o["wall"]
-            tgt = f"; target {target:g}x: {'MET' if s >= target else 'not met'}" if target and code == "oedo newton" else ""
-            lines.append(f"N={n} phi={phi:g}: speed-up of {code} over LAMMPS best = {s:.3g} (solver: "
-                         f"{best['code']} {best['solver']:.3f} s / oedo {o['solver']:.3f} s; {describe(s)}); "
-                         f"wall {w:.3g} ({bestw['code']} {bestw['wall']:.3f} s / oedo {o['wall']:.3f} s){tgt}")
+            s = med[best] / med[code]
+            w = medw[bestw] / medw[code]
+            pair = [b["solver"] / o["solver"] for b, o in zip(groups[best], groups[code])]
+            spread = f"; per start {min(pair):.3g}-{max(pair):.3g}" if len(pair) > 1 else ""
+            tgt = f"; target {target:g}x: {'MET' if s >= target else 'not met'}" if target else ""
+            lines.append(f"N={n} phi={phi:g}: speed-up of {code} over LAMMPS best = {s:.3g} (median solver CPU over "
+                         f"{over}: {best} {med[best]:.3f} s / oedo {med[code]:.3f} s; {describe(s)}{spread}); "
+                         f"wall {w:.3g} ({bestw} {medw[bestw]:.3f} s / oedo {medw[code]:.3f} s){tgt}")
     return lines
 
 
@@ -322,7 +373,8 @@ def write_markdown(path, rows, cases, meta):
         f.write(f"- LAMMPS: `{meta['lmp']}` ({meta['lmp_version']}), serial, no MPI launcher\n")
         f.write(f"- machine: {meta['machine']}; every run serial, OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1, "
                 f"one run at a time; load average at the start {meta['load']}\n")
-        f.write(f"- seed {meta['seed']}, per-run timeout {meta['timeout']:g} s, target |F|_2 < {FTOL:g} k d\n\n")
+        seeds = meta.get("seeds", [meta.get("seed", 1)])
+        f.write(f"- seeds {' '.join(map(str, seeds))} (one random start each), per-run timeout {meta['timeout']:g} s, target |F|_2 < {FTOL:g} k d\n\n")
         f.write("E/N and |F|_2 are recomputed from each code's final positions with one definition "
                 "(analyze.py, exact law E = (1/2)(1 - r)^2). solver cpu s: oedo `cpu_seconds` of the step "
                 "(solver only), LAMMPS `Loop time` of `minimize` times its `% CPU use`; solver wall s: oedo "
@@ -349,7 +401,11 @@ def write_markdown(path, rows, cases, meta):
             f.write(f"| {r['N']} | {r['phi']:g} | {r['code']} | {fmt(ec / r['N'] if ec is not None else None, '.10e')} | "
                     f"{fmt(r.get('epp'), '.10e')} | {fmt(r.get('fnorm_code'), '.2e')} | {fmt(r.get('fnorm'), '.2e')} | "
                     f"{fmt(r.get('contacts'), 'd')} | {fmt(r.get('load'), '.2f')} |\n")
-        f.write("\nSummary:\n\n")
+        f.write("\nMedians over the starts (a minimizer's median counts the starts it converged from):\n\n")
+        f.write("| " + " | ".join(MEDIANS_HEADER) + " |\n|" + "---|" * len(MEDIANS_HEADER) + "\n")
+        for b in medians_table(cases):
+            f.write("| " + " | ".join(map(esc, b)) + " |\n")
+        f.write("\nSummary (medians over the starts; a minimizer counts only if it converged from every start):\n\n")
         for line in summaries(cases):
             f.write(f"- {line}\n")
 
@@ -362,11 +418,33 @@ def version_of(cmd):
     return out
 
 
+def run_start(n, phi, seed, oedo, oedo_kinds, lmp, lmp_configs, work, timeout):
+    """Every oedo and LAMMPS row from one random start, one run after another."""
+    prefix, box = make_starts(n, phi, seed, work)
+    rows = []
+    for kind in oedo_kinds:
+        load = os.getloadavg()[0]
+        rows.append(run_oedo(oedo, kind, prefix + ".txt", box, n, work, f"oedo_{kind}_N{n}_phi{phi:g}_s{seed}", timeout))
+        rows[-1]["load"] = load
+    for name in lmp_configs:
+        load = os.getloadavg()[0]
+        rows.append(run_lammps(lmp, name, prefix + ".data", work, f"lammps_{name}_N{n}_phi{phi:g}_s{seed}", timeout))
+        rows[-1]["load"] = load
+    ref = next((r for r in rows if r["code"] == "oedo newton" and r.get("solver")), None)
+    for r in rows:
+        r["N"], r["phi"], r["seed"] = n, phi, seed
+        r["ref"] = {"solver": ref["solver"], "wall": ref["wall"]} if ref else None
+        print(f"  N={n} phi={phi:g} seed {seed} {r['code']}: {r['status']}, solver {fmt(r.get('solver'), '.3f')} s, "
+              f"wall {r['wall']:.3f} s, |F|_2 {fmt(r.get('fnorm'), '.2e')}", flush=True)
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, nargs="+", default=[1000, 4000])
     ap.add_argument("--phi", type=float, nargs="+", default=[0.645, 0.70])
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seeds", "--seed", dest="seeds", type=int, nargs="+", default=[1],
+                    help="one random start per seed; the summary compares medians over them")
     ap.add_argument("--timeout", type=float, default=float(os.environ.get("PEER_TIMEOUT", 600)))
     ap.add_argument("--work", default=None)
     ap.add_argument("--lammps", default=os.environ.get("PEER_LAMMPS", DEFAULT_LAMMPS))
@@ -387,13 +465,17 @@ def main() -> int:
                 meta["command"] += "; " + saved["meta"]["command"]
                 meta["date"] += ", " + saved["meta"]["date"]
             for r in saved["rows"]:
+                r.setdefault("seed", saved["meta"].get("seed", 1))  # rows of single-start runs
                 rows.append(r)
                 cases.setdefault((r["N"], r["phi"]), []).append(r)
-        rows.sort(key=lambda r: (r["N"], r["phi"], not r["code"].startswith("oedo")))
+        meta["seeds"] = sorted({r["seed"] for r in rows})
+        rows.sort(key=lambda r: (r["N"], r["phi"], r["seed"], not r["code"].startswith("oedo")))
         for case in cases.values():  # rows of a run without oedo take the reference of another
-            ref = next((r for r in case if r["code"] == "oedo newton" and r.get("solver")), None)
-            for r in case:
-                r["ref"] = {"solver": ref["solver"], "wall": ref["wall"]} if ref else None
+            for seed in {r["seed"] for r in case}:
+                start = [r for r in case if r["seed"] == seed]
+                ref = next((r for r in start if r["code"] == "oedo newton" and r.get("solver")), None)
+                for r in start:
+                    r["ref"] = {"solver": ref["solver"], "wall": ref["wall"]} if ref else None
         write_markdown(args.results, rows, cases, meta)
         print_text(rows)
         print()
@@ -428,42 +510,21 @@ def main() -> int:
         "oedo": oedo, "oedo_version": "; ".join(line for line in version_of([oedo, "--version"]).splitlines() if line) or "unknown",
         "lmp": lmp, "lmp_version": (m.group(1).strip() if m else "unknown") + (f", Debian package lammps {dpkg}" if dpkg else ""),
         "machine": f"{platform.node()} {platform.machine()}, {os.cpu_count()} cores",
-        "load": " ".join(f"{x:.2f}" for x in os.getloadavg()), "seed": args.seed, "timeout": args.timeout,
+        "load": " ".join(f"{x:.2f}" for x in os.getloadavg()), "seeds": args.seeds, "timeout": args.timeout,
     }
     print(f"peer: work files in {work}; oedo {oedo}; LAMMPS {lmp} ({meta['lmp_version']})", flush=True)
 
     rows, cases = [], {}
     for n in args.n:
         for phi in args.phi:
-            prefix, box = make_starts(n, phi, args.seed, work)
-            case = []
-            ref = None
-            for kind in oedo_kinds:
-                tag = f"oedo_{kind}_N{n}_phi{phi:g}"
-                load = os.getloadavg()[0]
-                r = run_oedo(oedo, kind, prefix + ".txt", box, n, work, tag, args.timeout)
-                r["load"] = load
-                case.append(r)
-                if kind == "newton":
-                    ref = r
-                print(f"  N={n} phi={phi:g} {r['code']}: {r['status']}, solver {fmt(r.get('solver'), '.3f')} s, "
-                      f"wall {r['wall']:.3f} s, |F|_2 {fmt(r.get('fnorm'), '.2e')}", flush=True)
-            for name in lmp_configs:
-                tag = f"lammps_{name}_N{n}_phi{phi:g}"
-                load = os.getloadavg()[0]
-                r = run_lammps(lmp, name, prefix + ".data", work, tag, args.timeout)
-                r["load"] = load
-                case.append(r)
-                print(f"  N={n} phi={phi:g} {r['code']}: {r['status']}, solver {fmt(r.get('solver'), '.3f')} s, "
-                      f"wall {r['wall']:.3f} s, |F|_2 {fmt(r.get('fnorm'), '.2e')}", flush=True)
-            for r in case:
-                r["N"], r["phi"] = n, phi
-                r["ref"] = {"solver": ref["solver"], "wall": ref["wall"]} if ref and ref.get("solver") else None
-            rows += case
-            cases[(n, phi)] = case
-            write_markdown(args.results, rows, cases, meta)  # partial results survive an interruption
-            with open(os.path.join(work, "rows.json"), "w") as f:
-                json.dump({"meta": meta, "rows": rows}, f, indent=1)
+            cases[(n, phi)] = []
+            for seed in args.seeds:
+                start = run_start(n, phi, seed, oedo, oedo_kinds, lmp, lmp_configs, work, args.timeout)
+                rows += start
+                cases[(n, phi)] += start
+                write_markdown(args.results, rows, cases, meta)  # partial results survive an interruption
+                with open(os.path.join(work, "rows.json"), "w") as f:
+                    json.dump({"meta": meta, "rows": rows}, f, indent=1)
 
     print()
     print_text(rows)

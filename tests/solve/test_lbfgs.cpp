@@ -183,6 +183,41 @@ TEST(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
   }
 }
 
+// The tolerance must not choose the path (LbfgsObjective's kappa, a power of two): from one start a
+// tighter tolerance goes further along the looser one's path, so stopped after the evaluations
+// the looser one took it stands where that one ended, bit for bit. With kappa = 1e-7 / tolerance
+// the two paths part at the first step.
+TEST(LbfgsPath, ATighterToleranceContinuesTheSamePath) {
+  const Model m = model_for(LoadingModel::piston);
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State start = testing::random_cluster(seed, m);
+    const DofMap dofs = DofMap::build(start, m);
+    const Enthalpy enthalpy(m, 3.0 * m.P_o);
+    LbfgsOptions loose;
+    loose.tolerance = 1e-9;
+    State a = start;
+    const MinimizeSummary ra = minimize_lbfgs(a, dofs, enthalpy, loose);
+    ASSERT_EQ(ra.termination, Termination::converged) << "seed " << seed << ": " << ra.message;
+    LbfgsOptions tight = loose;
+    tight.tolerance = loose.tolerance / 100.0;
+    State b = start;
+    const MinimizeSummary rb = minimize_lbfgs(b, dofs, enthalpy, tight);
+    ASSERT_EQ(rb.termination, Termination::converged) << "seed " << seed << ": " << rb.message;
+    EXPECT_GT(rb.evaluations, ra.evaluations) << "seed " << seed;
+    // The budget counts NLopt's evaluations; the summary adds the one of the start.
+    tight.max_evaluations = ra.evaluations - 1;
+    State c = start;
+    const MinimizeSummary rc = minimize_lbfgs(c, dofs, enthalpy, tight);
+    EXPECT_EQ(rc.evaluations, ra.evaluations) << "seed " << seed << ": " << rc.message;
+    EXPECT_EQ(c.position, a.position) << "seed " << seed;
+    EXPECT_EQ(c.orientation.size(), a.orientation.size());
+    for (std::size_t i = 0; i < a.orientation.size(); ++i)
+      EXPECT_EQ(c.orientation[i].coeffs(), a.orientation[i].coeffs()) << "seed " << seed << " sphere " << i;
+    EXPECT_EQ(c.walls.top, a.walls.top) << "seed " << seed;
+    EXPECT_EQ(c.walls.bottom, a.walls.bottom) << "seed " << seed;
+  }
+}
+
 // Overlaps drawn just below the hard limit under a pressure that pushes them into it: line-search
 // trials past the limit happen and must be backed off, and the result stays feasible.
 TEST(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {

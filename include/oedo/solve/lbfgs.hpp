@@ -89,9 +89,11 @@ double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& mode
 /// The objective NLopt sees, exposed so that tests can check its chain rule. Variables u are a
 /// scaled tangent displacement from a reference state, x = S u (translations, rotation vectors,
 /// wall heights, box strain, as in apply_step), and f(u) = c (H(ref + S u) - H(ref)).
-/// S and c are chosen so that NLopt's fixed test max|df/du| <= 1e-8 sits 1e-7 / tolerance times
-/// below the relative residual (it can only fire past our tolerance), and a unit steepest-descent
-/// step moves a sphere by F / K (K the stiffest spring or core: a sane first line-search trial).
+/// S and c are chosen so that NLopt's fixed test max|df/du| <= 1e-8 sits kappa >= 1e-7 / tolerance
+/// times below the relative residual (it can only fire past our tolerance), and a unit
+/// steepest-descent step moves a sphere by F / K (K the stiffest spring or core: a sane first
+/// line-search trial). kappa is a power of two, under which NLopt's L-BFGS is covariant, so that
+/// from one start every tolerance follows the same path, a tighter one going further along it.
 class LbfgsObjective {
  public:
   /// stiffness: K above, e.g. lbfgs_stiffness(reference, ...).
