@@ -322,12 +322,14 @@ def summaries(cases):
     by the median solver CPU over the case's starts (seeds). A minimizer takes part only if it
     converged from every start; LAMMPS's best is the one with the smallest median."""
     lines = []
+    if any(len({r["seed"] for r in rows}) == 1 for rows in cases.values()):
+        lines.append("one start per case: each ratio below is one draw of a chaotic path (--seeds 1 2 3 4 5 for medians)")
     for (n, phi), rows in cases.items():
         seeds = sorted({r["seed"] for r in rows})
         groups = per_code(rows)
         med = {c: median([r["solver"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
         medw = {c: median([r["wall"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
-        over = f"{len(seeds)} starts" if len(seeds) > 1 else f"seed {seeds[0]}"
+        over = f"median solver CPU over {len(seeds)} starts" if len(seeds) > 1 else f"solver CPU, seed {seeds[0]}"
         # issue 5's targets, set for N = 4000: oedo >= 5x LAMMPS's best at phi = 0.645, >= 3x at 0.70
         target = None if n != 4000 else 5.0 if abs(phi - 0.645) < 1e-9 else 3.0 if abs(phi - 0.70) < 1e-9 else None
         lam = [c for c in med if c.startswith("lammps") and groups[c][0]["exact"]]
@@ -359,7 +361,7 @@ def summaries(cases):
             pair = [b["solver"] / o["solver"] for b, o in zip(groups[best], groups[code])]
             spread = f"; per start {min(pair):.3g}-{max(pair):.3g}" if len(pair) > 1 else ""
             tgt = f"; target {target:g}x: {'MET' if s >= target else 'not met'}" if target else ""
-            lines.append(f"N={n} phi={phi:g}: speed-up of {code} over LAMMPS best = {s:.3g} (median solver CPU over "
+            lines.append(f"N={n} phi={phi:g}: speed-up of {code} over LAMMPS best = {s:.3g} ("
                          f"{over}: {best} {med[best]:.3f} s / oedo {med[code]:.3f} s; {describe(s)}{spread}); "
                          f"wall {w:.3g} ({bestw} {medw[bestw]:.3f} s / oedo {medw[code]:.3f} s){tgt}")
     return lines

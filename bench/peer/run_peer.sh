@@ -2,7 +2,9 @@
 # Peer benchmark oedo vs LAMMPS (issue 5, item 3): see README.md beside this script.
 #
 # Usage: bench/peer/run_peer.sh [N ...] [-- peer.py options]
-#   N defaults to 1000 4000; phi = 0.645 0.70, seed 1 (peer.py --phi/--seed to change).
+#   N defaults to 1000 4000; phi = 0.645 0.70, seed 1 (peer.py --phi/--seeds to change; with
+#   --seeds 1 2 3 4 5 the summary compares medians over five random starts, as it should: one
+#   start is one draw of a chaotic path).
 #   OEDO=path/to/oedo (default build/oedo), LMP=lmp, PEER_TIMEOUT=600 (seconds per run),
 #   PEER_LAMMPS=fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-forcezero,fire-verlet-table
 #   (the LAMMPS settings run, see peer.py), PEER_OEDO=newton,lbfgs,lbfgs-newton.
