@@ -5,10 +5,14 @@
 
 Each file is one `oedo run` of the same protocol at another N. Prints, per N: steps, the first
 pressure's CPU, the later steps' median and sum, Newton iterations, the CPU per iteration, and the
-same split at P/P_o = 1 (loose and dense states); then the least-squares exponent of each column
-against N, with its standard error. Steps are matched by index, so every file must hold the same
-pressures (a stopped run counts only the steps all files have).
+same split at P/P_o = 1 (loose and dense states), the worst relative residual and the peak memory
+(read from RUN.h5.time, the output of `/usr/bin/time -v`, where there is one: bench/scaling.sh
+writes it); then the least-squares exponent of each column against N, with its standard error.
+Steps are matched by index, so every file must hold the same pressures (a stopped run counts only
+the steps all files have).
 """
+import os
+import re
 import math
 import sys
 
@@ -19,9 +23,13 @@ import numpy as np
 def load(path):
     with h5py.File(path, "r", locking=False) as f:
         s = f["steps"]
-        cols = {k: s[k][:] for k in ("pressure", "cpu_seconds", "iterations", "phi", "settled")}
+        cols = {k: s[k][:] for k in ("pressure", "cpu_seconds", "iterations", "phi", "settled", "residual_relative")}
         n = int(f["snapshots"][sorted(f["snapshots"].keys())[0]]["position"].shape[0])
     cols["N"] = n
+    cols["peak_kB"] = None
+    if os.path.exists(path + ".time"):
+        m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", open(path + ".time").read())
+        cols["peak_kB"] = int(m.group(1)) if m else None
     return cols
 
 
@@ -53,15 +61,18 @@ def main(paths):
             "ms / iteration": 1e3 * cpu[later].sum() / its[later].sum(),
             "loose sum": cpu[loose].sum(), "dense sum": cpu[dense].sum(),
             "phi_end": r["phi"][steps - 1], "unsettled": int((r["settled"][:steps] == 0).sum()),
+            "worst": r["residual_relative"][:steps].max(), "peak_kB": r["peak_kB"],
         })
     keys = ["first", "later median", "later sum", "total", "iterations", "ms / iteration", "loose sum", "dense sum"]
     head = ["N", "steps"] + [k + (" [s]" if k not in ("iterations", "ms / iteration") else "") for k in keys] + \
-           ["phi_end", "unsettled"]
+           ["phi_end", "unsettled", "worst resid", "peak [MB]", "kB / particle"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for row in rows:
+        peak = row["peak_kB"]
         cells = [str(row["N"]), str(row["steps"])] + [f"{row[k]:.4g}" for k in keys] + \
-                [f"{row['phi_end']:.4f}", str(row["unsettled"])]
+                [f"{row['phi_end']:.4f}", str(row["unsettled"]), f"{row['worst']:.2e}",
+                 f"{peak / 1024:.0f}" if peak else "-", f"{peak / row['N']:.0f}" if peak else "-"]
         print("| " + " | ".join(cells) + " |")
     if len(rows) > 1:
         ns = np.array([row["N"] for row in rows], float)
