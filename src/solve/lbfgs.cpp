@@ -91,7 +91,7 @@ LbfgsObjective::LbfgsObjective(const State& reference, const DofMap& dofs, const
   const ResidualScales rs = residual_scales(reference, m, enthalpy.pressure());
   const double f0 = rs.sphere;
   // df/du_k = c S_k g_k = kappa g_k / scale_k (at least): NLopt's max|df/du| <= 1e-8 then means
-  // a relative residual below sqrt(3) 1e-8 / kappa <= tolerance / 58. kappa scales u and f by
+  // a relative residual below sqrt(3) 1e-8 / kappa <= tolerance / 5.8. kappa scales u and f by
   // powers of two, exactly, and NLopt's iterates scale with them: the path does not depend on the
   // tolerance. With kappa = 1e-7 / tolerance itself, one ulp of tolerance took 4000 spheres near
   // jamming (bench/peer, phi = 0.645, seed 1) from 9018 iterations to 26149.
