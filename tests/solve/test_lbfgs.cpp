@@ -186,7 +186,7 @@ TEST(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
 // The tolerance must not choose the path (LbfgsObjective's kappa, a power of two): from one start a
 // tighter tolerance goes further along the looser one's path, so stopped after the evaluations
 // the looser one took it stands where that one ended, bit for bit. With kappa = 1e-7 / tolerance
-// (before session 21) every seed's positions differ.
+// (before session 21) the test fails: the positions differ.
 TEST(LbfgsPath, ATighterToleranceContinuesTheSamePath) {
   const Model m = model_for(LoadingModel::piston);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
