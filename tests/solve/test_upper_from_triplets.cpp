@@ -39,25 +39,49 @@ void expect_identical(const Eigen::SparseMatrix<double>& a, const Eigen::SparseM
   }
 }
 
-TEST(UpperFromTriplets, SumsDuplicatesInTripletOrderAndSkipsTheLowerTriangle) {
-  const int n = 40;
-  const Triplets t = random_triplets(n, 20000, 1);
+/// The triplets on or above the diagonal as a plain running sum in triplet order, column-major.
+std::map<std::pair<int, int>, double> running_sums(const Triplets& t) {
   std::map<std::pair<int, int>, double> running;  // (col, row): column-major, rows sorted
   for (const auto& e : t)
     if (e.row() <= e.col()) {
       auto [it, fresh] = running.try_emplace({e.col(), e.row()}, e.value());
       if (!fresh) it->second += e.value();
     }
+  return running;
+}
+
+/// upper_from_triplets holds exactly the running sums, in compressed column order.
+void expect_running_sums(const Triplets& t, int n) {
+  const auto running = running_sums(t);
   const Eigen::SparseMatrix<double> h = upper_from_triplets(t, n);
+  ASSERT_EQ(h.cols(), n);
   ASSERT_EQ(h.nonZeros(), static_cast<Eigen::Index>(running.size()));
   Eigen::Index k = 0;
   for (const auto& [cr, v] : running) {
     EXPECT_GE(k, h.outerIndexPtr()[cr.first]);
     EXPECT_LT(k, h.outerIndexPtr()[cr.first + 1]);
-    EXPECT_EQ(h.innerIndexPtr()[k], cr.second);
-    EXPECT_EQ(h.valuePtr()[k], v) << "col " << cr.first << " row " << cr.second;
+    ASSERT_EQ(h.innerIndexPtr()[k], cr.second) << "col " << cr.first;
+    ASSERT_EQ(h.valuePtr()[k], v) << "col " << cr.first << " row " << cr.second;  // exact: the same order
     ++k;
   }
+}
+
+TEST(UpperFromTriplets, SumsDuplicatesInTripletOrderAndSkipsTheLowerTriangle) {
+  expect_running_sums(random_triplets(40, 20000, 1), 40);
+}
+
+TEST(UpperFromTriplets, EmptyAndAllBelowTheDiagonalGiveAnEmptyMatrix) {
+  expect_running_sums({}, 5);
+  expect_running_sums({{3, 1, 2.0}, {4, 0, -1.0}}, 5);
+}
+
+// A real Hessian's blocks: pairs of spheres, rotations, the walls.
+TEST(UpperFromTriplets, ASedimentHessianIsItsRunningSums) {
+  const testing::SmallSediment s = testing::small_sediment();
+  const DofMap dofs = DofMap::build(s.state, s.model);
+  const Evaluation ev = Enthalpy(s.model, 0.3 * s.model.P_o).evaluate(s.state, dofs, Need::hessian);
+  ASSERT_GT(ev.triplets.size(), 1000u);
+  expect_running_sums(ev.triplets, dofs.size);
 }
 
 TEST(UpperFromTriplets, AnyThreadCountGivesTheSerialResultBitForBit) {
