@@ -424,20 +424,22 @@ def run_start(n, phi, seed, oedo, oedo_kinds, lmp, lmp_configs, work, timeout):
     """Every oedo and LAMMPS row from one random start, one run after another."""
     prefix, box = make_starts(n, phi, seed, work)
     rows = []
+
+    def done(row, load):
+        row.update({"N": n, "phi": phi, "seed": seed, "load": load})
+        rows.append(row)
+        print(f"  N={n} phi={phi:g} seed {seed} {row['code']}: {row['status']}, solver {fmt(row.get('solver'), '.3f')} s, "
+              f"wall {row['wall']:.3f} s, |F|_2 {fmt(row.get('fnorm'), '.2e')}", flush=True)
+
     for kind in oedo_kinds:
         load = os.getloadavg()[0]
-        rows.append(run_oedo(oedo, kind, prefix + ".txt", box, n, work, f"oedo_{kind}_N{n}_phi{phi:g}_s{seed}", timeout))
-        rows[-1]["load"] = load
+        done(run_oedo(oedo, kind, prefix + ".txt", box, n, work, f"oedo_{kind}_N{n}_phi{phi:g}_s{seed}", timeout), load)
     for name in lmp_configs:
         load = os.getloadavg()[0]
-        rows.append(run_lammps(lmp, name, prefix + ".data", work, f"lammps_{name}_N{n}_phi{phi:g}_s{seed}", timeout))
-        rows[-1]["load"] = load
+        done(run_lammps(lmp, name, prefix + ".data", work, f"lammps_{name}_N{n}_phi{phi:g}_s{seed}", timeout), load)
     ref = next((r for r in rows if r["code"] == "oedo newton" and r.get("solver")), None)
     for r in rows:
-        r["N"], r["phi"], r["seed"] = n, phi, seed
         r["ref"] = {"solver": ref["solver"], "wall": ref["wall"]} if ref else None
-        print(f"  N={n} phi={phi:g} seed {seed} {r['code']}: {r['status']}, solver {fmt(r.get('solver'), '.3f')} s, "
-              f"wall {r['wall']:.3f} s, |F|_2 {fmt(r.get('fnorm'), '.2e')}", flush=True)
     return rows
 
 
