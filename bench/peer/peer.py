@@ -26,6 +26,7 @@ import re
 import resource
 import shlex
 import signal
+import statistics
 import subprocess
 import sys
 import time
@@ -279,12 +280,6 @@ def describe(speedup):
     return f"oedo {speedup:.3g}x faster" if speedup >= 1 else f"oedo {1 / speedup:.3g}x slower"
 
 
-def median(values):
-    v = sorted(values)
-    k = len(v) // 2
-    return v[k] if len(v) % 2 else 0.5 * (v[k - 1] + v[k])
-
-
 def per_code(rows):
     """The rows of one case grouped by minimizer, each group in seed order."""
     out = {}
@@ -308,7 +303,7 @@ def medians_table(cases):
             cpu = [r["solver"] for r in done]
             its = [r["iterations"] for r in done]
             out.append([str(n), f"{phi:g}", code, f"{len(done)} of {len(seeds)}",
-                        fmt(median(its) if its else None, ".0f"), fmt(median(cpu) if cpu else None, ".3f"),
+                        fmt(statistics.median(its) if its else None, ".0f"), fmt(statistics.median(cpu) if cpu else None, ".3f"),
                         f"{min(cpu):.3f}-{max(cpu):.3f}" if cpu else "-"])
     return out
 
@@ -327,8 +322,8 @@ def summaries(cases):
     for (n, phi), rows in cases.items():
         seeds = sorted({r["seed"] for r in rows})
         groups = per_code(rows)
-        med = {c: median([r["solver"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
-        medw = {c: median([r["wall"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
+        med = {c: statistics.median([r["solver"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
+        medw = {c: statistics.median([r["wall"] for r in g]) for c, g in groups.items() if complete(g, seeds)}
         over = f"median solver CPU over {len(seeds)} starts" if len(seeds) > 1 else f"solver CPU, seed {seeds[0]}"
         # issue 5's targets, set for N = 4000: oedo >= 5x LAMMPS's best at phi = 0.645, >= 3x at 0.70
         target = None if n != 4000 else 5.0 if abs(phi - 0.645) < 1e-9 else 3.0 if abs(phi - 0.70) < 1e-9 else None
