@@ -78,7 +78,10 @@ def main(paths):
         ns = np.array([row["N"] for row in rows], float)
         fits = []
         for k in keys:
-            b, e = fit(ns, np.array([row[k] for row in rows], float))
+            ys = np.array([row[k] for row in rows], float)
+            if not (ys > 0).all():  # e.g. no dense steps below P/P_o = 1
+                continue
+            b, e = fit(ns, ys)
             fits.append(f"{k} N^{b:.2f}" + (f" ± {e:.2f}" if not math.isnan(e) else ""))
         print("\nexponents (least squares of log value against log N): " + "; ".join(fits))
 
