@@ -90,10 +90,41 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     }
     part = {pair.result, pair.energy};
   };
+  // The same sums as CorePair's, for a value or gradient without box strain (every L-BFGS
+  // evaluation): with locals for the law, the sums and the data pointers, nothing goes through
+  // memory that the gradient's stores could alias.
+  auto value_chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+    const int* const translation = dofs.translation.data();
+    double* const gradient = into.need == Need::value ? nullptr : into.gradient.data();
+    const double diameter = 2.0 * model.a;
+    CompensatedSum sum;
+    double max_overlap = 0.0;
+    int contacts = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto [i, j] = pairs[k];
+      const Eigen::Vector3d c = image(x[j] - x[i]);
+      const double r2 = c.squaredNorm();
+      if (!(r2 < contact2)) continue;
+      const double r = std::sqrt(r2), delta = diameter - r;
+      const ScalarLaw law = core_law(delta, model);
+      sum.add(law.value);
+      max_overlap = std::max(max_overlap, delta);
+      ++contacts;
+      if (!gradient || !std::isfinite(law.value)) continue;
+      const Eigen::Vector3d g = -law.d1 * (c / r);
+      if (translation[i] >= 0) Eigen::Map<Eigen::Vector3d>(gradient + translation[i]) -= g;
+      if (translation[j] >= 0) Eigen::Map<Eigen::Vector3d>(gradient + translation[j]) += g;
+    }
+    part.result.max_overlap = max_overlap;
+    part.result.contacts = contacts;
+    part.energy = sum;
+  };
+  const bool plain = out.need != Need::hessian && dofs.box_strain < 0;
   CoreResult result;
   CompensatedSum energy;
-  for (const Part& part : run_in_chunks<Part>(
-           threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk)) {
+  auto parts = plain ? run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, value_chunk)
+                     : run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk);
+  for (const Part& part : parts) {
     energy.add(part.energy);
     result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);
     result.contacts += part.result.contacts;

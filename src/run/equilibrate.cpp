@@ -60,6 +60,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   lo.tolerance = solver.tolerance;
   lo.max_evaluations = solver.max_evaluations;
   lo.memory = solver.lbfgs_memory;
+  lo.library = solver.lbfgs_library;
   lo.precondition_every = solver.lbfgs_precondition_every;
   if (progress.listening()) lo.on_lower = [&](double residual) { progress.iteration(residual); };
   if (solver.kind == SolverKind::lbfgs) return minimize_lbfgs(state, dofs, enthalpy, lo);
@@ -80,6 +81,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
     // A fresh sediment's collapse, preconditioned by the Hessian: over seeds 1-10, 1.7x cheaper
     // (bench/README.md), no budget exhausted where 4 of 10 did.
     leg.precondition_every = solver.lbfgs_approach_precondition_every;
+    leg.library = solver.lbfgs_approach_library;
     // And it crawls from a state its line search left a hair from the hard limit, which Newton
     // leaves in a few dozen iterations: hand over there.
     leg.max_barrier_stiffening = max_barrier_stiffening;

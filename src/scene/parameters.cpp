@@ -315,7 +315,7 @@ std::vector<Parameter> make_registry() {
 
   r.push_back(choice(
       "solver.kind", [](auto& s) -> auto& { return s.solver.kind; }, {"explicit", "lbfgs", "newton"},
-      "equilibrium solver: the paper's explicit stepper, L-BFGS (NLopt), or sparse Newton (CHOLMOD)"));
+      "equilibrium solver: the paper's explicit stepper, L-BFGS, or sparse Newton (CHOLMOD)"));
   r.push_back(number(
       "solver.tolerance", [](auto& s) -> auto& { return s.solver.tolerance; }, "1",
       "implicit solvers stop when the largest residual force <= tolerance * pi a^2 P", closed(1e-15, 1)));
@@ -328,6 +328,9 @@ std::vector<Parameter> make_registry() {
   r.push_back(number(
       "solver.lbfgs_memory", [](auto& s) -> auto& { return s.solver.lbfgs_memory; }, "1",
       "lbfgs (and Newton's L-BFGS approach): correction pairs kept", closed(1, 1000)));
+  r.push_back(choice(
+      "solver.lbfgs_library", [](auto& s) -> auto& { return s.solver.lbfgs_library; }, {"lbfgspp", "nlopt"},
+      "lbfgs: the library that drives it, LBFGSpp or NLopt (Luksan's PLIS)"));
   r.push_back(number(
       "solver.lbfgs_precondition_every", [](auto& s) -> auto& { return s.solver.lbfgs_precondition_every; }, "1",
       "lbfgs: 0 = no preconditioner; n = L-BFGS preconditioned by the Hessian of a run's start, refactorized "
@@ -362,6 +365,9 @@ std::vector<Parameter> make_registry() {
       "newton: the L-BFGS approach preconditioned by the Hessian of a run's start, refactorized every this many "
       "iterations (0 = not preconditioned)",
       closed(0, 1e9)));
+  r.push_back(choice(
+      "solver.lbfgs_approach_library", [](auto& s) -> auto& { return s.solver.lbfgs_approach_library; },
+      {"lbfgspp", "nlopt"}, "newton: the library that drives the L-BFGS approach (as solver.lbfgs_library)"));
   r.push_back(flag(
       "solver.lbfgs_approach_after_bond_pass", [](auto& s) -> auto& { return s.solver.lbfgs_approach_after_bond_pass; },
       "newton: the L-BFGS approach also in a pressure's later passes, which start from an equilibrium plus the "

@@ -1,13 +1,12 @@
-// L-BFGS through NLopt's C API (Luksan's PLIS as shipped in Debian's NLopt 2.7). NLopt only ever
-// sees scaled displacements from a reference state (optionally through the Hessian preconditioner,
-// LbfgsOptions::precondition_every); between runs the reference moves to the best point (rebase),
-// so rotation vectors stay small and each run starts with a fresh memory (and a fresh
-// preconditioner). The stop that counts is ours (relative residual, via nlopt_force_stop); NLopt's
-// own stops restart.
+// L-BFGS in runs (lbfgs_run.hpp), each driven by LBFGSpp or by NLopt (LbfgsOptions::library). The
+// library only ever sees scaled displacements from a reference state (optionally through the
+// Hessian preconditioner, LbfgsOptions::precondition_every); between runs the reference moves to
+// the best point (rebase), so rotation vectors stay small and each run starts with a fresh memory
+// (and a fresh preconditioner). The stop that counts is ours (the relative residual); the
+// library's own stops restart.
 #include "oedo/solve/lbfgs.hpp"
 
 #include <fmt/format.h>
-#include <nlopt.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +18,7 @@
 
 #include "cholmod_wrap.hpp"
 #include "hessian_preconditioner.hpp"
+#include "lbfgs_run.hpp"
 #include "oedo/energy/core_law.hpp"
 #include "oedo/energy/rotation.hpp"
 
@@ -51,22 +51,9 @@ namespace {
 // A run rescales once the barrier curvature that set its scale has fallen this many times.
 constexpr double kRescaleRatio = 100.0;
 
-/// lbfgs_stiffness at an overlap, from its value short of the barrier (overlap 0).
-double stiffness_at(double short_of_barrier, double max_overlap, const Model& model) {
-  return std::max(short_of_barrier, core_law(max_overlap, model).d2);
-}
-
-// Above PLIS's internal ceiling maxf = 1e20, where its line search switches to bisection: an
-// infeasible trial makes it halve the step instead of extrapolating from a meaningless value.
-constexpr double kInfeasibleValue = 1e30;
-
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-std::string nlopt_code(nlopt_result r) {
-  const char* name = nlopt_result_to_string(r);
-  std::string s = name ? name : "unknown";
-  return s.rfind("NLOPT_", 0) == 0 ? s : "NLOPT_" + s;
-}
+const char* library_name(LbfgsLibrary library) { return library == LbfgsLibrary::nlopt ? "NLopt" : "LBFGSpp"; }
 
 std::string sci(double v) {
   std::ostringstream o;
@@ -159,111 +146,6 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
 
 namespace {
 
-// What one NLopt run's callback knows. The "base" is the lowest point reported so far (where
-// PLIS's line search starts from, to within its own acceptance rules); values are reported
-// relative to the energy at the run's start.
-struct Run {
-  LbfgsObjective* objective = nullptr;
-  const LbfgsOptions* options = nullptr;
-  nlopt_opt opt = nullptr;
-  int evaluations = 0;
-  /// NLopt's maxeval is not a hard bound (its L-BFGS called the objective 3 times under maxeval
-  /// 2): the callback refuses to evaluate past this and stops the run.
-  int max_evaluations = 0;
-  int lowered = 0;
-  int infeasible = 0;
-  int gradient_differences = 0;
-  /// The run's scale was set by a contact deep in the barrier: once the lowest point's stiffest
-  /// interaction has fallen below rescale_below, stop, so that the next run rescales from there.
-  double rescale_below = 0.0, short_of_barrier = 0.0;
-  bool rescale = false;
-  /// LbfgsOptions::precondition_every: stop after this many lowerings (0 = never).
-  int refresh_after = 0;
-  bool refresh = false;
-
-  bool have_base = false;
-  Eigen::VectorXd base_u, base_gradient;
-  double base_value = 0.0, base_energy = 0.0, base_terms = 0.0;
-  Residual base_residual;
-
-  bool converged = false;
-  Eigen::VectorXd converged_u;
-  bool nonfinite = false;
-  std::string error;
-};
-
-double callback(unsigned n, const double* x, double* grad, void* data) {
-  Run& run = *static_cast<Run*>(data);
-  auto refuse = [&] {
-    if (grad) std::fill(grad, grad + n, 0.0);
-    return kInfeasibleValue;
-  };
-  // After our stop request PLIS still finishes its line search: answer without evaluating.
-  if (run.converged || run.nonfinite || run.rescale || run.refresh || !run.error.empty()) return refuse();
-  if (run.evaluations >= run.max_evaluations) {
-    nlopt_force_stop(run.opt);
-    return refuse();
-  }
-  const Eigen::Map<const Eigen::VectorXd> u(x, n);
-  LbfgsObjective::Point p;
-  try {
-    p = run.objective->evaluate(u);
-  } catch (const std::exception& e) {
-    // Exceptions must not cross NLopt's C frames.
-    run.error = e.what();
-    nlopt_force_stop(run.opt);
-    return refuse();
-  }
-  ++run.evaluations;
-  if (!p.feasible) {
-    ++run.infeasible;
-    return refuse();
-  }
-  if (!p.gradient.allFinite()) {
-    run.nonfinite = true;
-    nlopt_force_stop(run.opt);
-    return refuse();
-  }
-
-  double value = 0.0;
-  if (run.have_base) {
-    const double raw = run.objective->value(p.energy, run.base_energy);
-    value = run.base_value + raw;
-    const double floor = run.objective->energy_scale() * 1e-9 * std::max(p.energy_terms, run.base_terms);
-    if (run.options->gradient_differences && std::abs(raw) <= floor) {
-      value = run.base_value + 0.5 * (run.base_gradient + p.gradient).dot(u - run.base_u);
-      ++run.gradient_differences;
-    }
-  }
-  if (!run.have_base || value < run.base_value) {
-    run.have_base = true;
-    run.base_u = u;
-    run.base_gradient = p.gradient;
-    run.base_value = value;
-    run.base_energy = p.energy;
-    run.base_terms = p.energy_terms;
-    run.base_residual = p.residual;
-    ++run.lowered;
-    if (stiffness_at(run.short_of_barrier, p.max_overlap, run.objective->model()) < run.rescale_below) {
-      run.rescale = true;
-      nlopt_force_stop(run.opt);
-    }
-    if (run.refresh_after > 0 && run.lowered > run.refresh_after) {
-      run.refresh = true;
-      nlopt_force_stop(run.opt);
-    }
-    // A run's first evaluation is its start, not an iteration (see summary.iterations).
-    if (run.options->on_lower && run.lowered > 1) run.options->on_lower(p.residual.relative);
-  }
-  if (p.residual.relative <= run.options->tolerance) {
-    run.converged = true;
-    run.converged_u = u;
-    nlopt_force_stop(run.opt);
-  }
-  if (grad) std::copy(p.gradient.data(), p.gradient.data() + n, grad);
-  return value;
-}
-
 /// The Hessian of the objective in its variables v (before preconditioning) at the reference,
 /// c S H S, from the reference's evaluation `at` (with its Hessian), factorized. Its rotation block
 /// omits the gradient's second-order chain term, as Newton's Hessian does: a preconditioner only
@@ -285,10 +167,6 @@ std::unique_ptr<detail::HessianPreconditioner> make_preconditioner(const Evaluat
   return std::make_unique<detail::HessianPreconditioner>(h, Eigen::VectorXd(), dofs.groups(), 1e-6, 1e6);
 }
 
-struct OptDeleter {
-  void operator()(nlopt_opt o) const { nlopt_destroy(o); }
-};
-
 }  // namespace
 
 MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
@@ -309,8 +187,9 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   if (dofs.size != DofMap::build(state, enthalpy.model()).size)
     return finish(Termination::failure, "the DofMap was not built for this state");
 
+  const std::string library = library_name(options.library);
   State reference = state;
-  int runs = 0, idle_runs = 0, refresh_runs = 0;
+  int runs = 0, idle_runs = 0, refresh_runs = 0, rescale_runs = 0;
   // Grows 100-fold after each run that could not lower the enthalpy: PLIS's line search halves a
   // refused trial at most ten times, so its first trial must not be far too long.
   double stiffening = 1.0;
@@ -334,7 +213,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       return finish(Termination::failure, "the start state is infeasible: overlap " + sci(start.max_overlap) +
                                               " at or past the hard limit " + sci(enthalpy.model().delta_max));
     const double short_of_barrier = lbfgs_stiffness(reference, dofs, enthalpy.model(), 0.0);
-    const double stiffest = stiffness_at(short_of_barrier, start.max_overlap, enthalpy.model());
+    const double stiffest = detail::lbfgs_stiffness_at(short_of_barrier, start.max_overlap, enthalpy.model());
     if (stiffest > options.max_barrier_stiffening * short_of_barrier) {
       barrier_stop = fmt::format("a contact {} from the hard limit makes the core {} times stiffer than anything "
                                  "short of the barrier (lbfgs.max_barrier_stiffening = {})",
@@ -351,15 +230,12 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       stats.factorizations += preconditioner->factorizations();
       if (preconditioner->ok()) objective.precondition(preconditioner.get());
     }
-    // What is left for NLopt once the start is paid for (at least 1: budget > 1 above).
+    // What is left for the run once the start is paid for (at least 1: budget > 1 above).
     const int run_budget = options.max_evaluations - summary.evaluations;
 
-    std::unique_ptr<nlopt_opt_s, OptDeleter> opt(nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(dofs.size)));
-    if (!opt) return finish(Termination::failure, "nlopt_create failed");
-    Run run;
+    detail::LbfgsRun run;
     run.objective = &objective;
     run.options = &options;
-    run.opt = opt.get();
     // One scale for every dof, set by a contact deep in the barrier, shrinks all of them by the
     // contact's curvature: rescale once the contact has backed off (by 100 in curvature, a factor
     // 10 in its distance to the limit). Without, a pair started 1e-9 from the limit kept its 1e15
@@ -367,24 +243,18 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     run.short_of_barrier = short_of_barrier;
     if (preconditioner && preconditioner->ok()) run.refresh_after = options.precondition_every;
     if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
-    nlopt_set_min_objective(opt.get(), callback, &run);
-    nlopt_set_vector_storage(opt.get(), static_cast<unsigned>(options.memory));
     run.max_evaluations = run_budget;
-    nlopt_set_maxeval(opt.get(), run_budget);
-    // No NLopt tolerance: its only remaining own stops are line-search failure and its absolute
-    // gradient test, which the scaling puts below our tolerance.
-    nlopt_set_ftol_rel(opt.get(), 0.0);
-    nlopt_set_ftol_abs(opt.get(), 0.0);
-    nlopt_set_xtol_rel(opt.get(), 0.0);
-
-    std::vector<double> x(static_cast<std::size_t>(dofs.size), 0.0);
-    double minf = 0.0;
-    const nlopt_result code = nlopt_optimize(opt.get(), x.data(), &minf);
+    const detail::LbfgsRunEnd end = options.library == LbfgsLibrary::nlopt
+                                        ? detail::run_with_nlopt(run, dofs.size, options.memory)
+                                        : detail::run_with_lbfgspp(run, dofs.size, options.memory);
     ++runs;
     summary.evaluations += run.evaluations;
     summary.iterations += std::max(0, run.lowered - 1);
-    last_code = run.converged ? "the residual test (nlopt_force_stop)" : nlopt_code(code);
-    stats.nlopt_codes.push_back(nlopt_code(code));
+    last_code = run.converged   ? "the residual test"
+                : run.round_off ? fmt::format("{} evaluations in a row without a lowering or a lower residual",
+                                              detail::LbfgsRun::kStaleEvaluations)
+                                : end.code;
+    stats.run_codes.push_back(end.code);
     stats.infeasible_trials += run.infeasible;
     stats.gradient_differences += run.gradient_differences;
 
@@ -393,7 +263,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       return finish(Termination::failure, "enthalpy evaluation threw: " + run.error);
     }
     if (!run.have_base)
-      return finish(Termination::failure, "NLopt returned " + nlopt_code(code) + " without a feasible evaluation");
+      return finish(Termination::failure, library + " ended (" + end.code + ") without a feasible evaluation");
     if (run.nonfinite) {
       state = objective.state_at(run.base_u);
       return finish(Termination::failure, "non-finite gradient at a feasible point");
@@ -404,21 +274,26 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       break;
     }
     // A rescale or refresh stop follows a lowering, so the run counts as progressed below.
-    if (run.rescale) ++stats.rescales;
+    if (run.rescale) {
+      ++stats.rescales;
+      ++rescale_runs;
+    }
     if (run.refresh) {
       ++stats.refreshes;
       ++refresh_runs;
     }
-    const bool progressed = run.lowered > 1;
+    // A run that stopped making progress (LbfgsRun::round_off) did not progress.
+    if (run.round_off) ++stats.round_off_stops;
+    const bool progressed = run.lowered > 1 && !run.round_off;
     reference = objective.state_at(run.base_u);
-    if (code == NLOPT_INVALID_ARGS || code == NLOPT_OUT_OF_MEMORY) {
+    if (end.fatal) {
       state = reference;
-      return finish(Termination::failure, "NLopt returned " + nlopt_code(code));
+      return finish(Termination::failure, library + " failed: " + end.code);
     }
     idle_runs = progressed ? 0 : idle_runs + 1;
     stiffening = progressed ? 1.0 : 100.0 * stiffening;
     if (summary.evaluations >= options.max_evaluations) break;
-    if (idle_runs >= options.stall_runs || runs - refresh_runs > options.max_restarts) break;
+    if (idle_runs >= options.stall_runs || runs - refresh_runs - rescale_runs > options.max_restarts) break;
   }
 
   state = reference;
@@ -429,7 +304,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
                                       residual_scales(state, enthalpy.model(), enthalpy.pressure()));
   const std::string residual = "relative residual " + sci(summary.residual.relative);
   const std::string tol = sci(options.tolerance);
-  const std::string where = " after " + std::to_string(runs) + " NLopt run(s), " +
+  const std::string where = " after " + std::to_string(runs) + " " + library + " run(s), " +
                             std::to_string(summary.evaluations) + " evaluations";
   if (summary.residual.relative <= options.tolerance)
     return finish(Termination::converged, residual + " <= " + tol + where + "; stopped by " + last_code);
@@ -441,14 +316,14 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   if (summary.evaluations >= options.max_evaluations)
     return finish(Termination::max_iterations, residual + " > " + tol + ": evaluation budget " +
                                                    std::to_string(options.max_evaluations) +
-                                                   " exhausted" + where + "; last NLopt code " + last_code);
+                                                   " exhausted" + where + "; the last run ended with " + last_code);
   if (idle_runs >= options.stall_runs)
     return finish(Termination::stalled, residual + " > " + tol + ": " + std::to_string(idle_runs) +
-                                            " NLopt run(s) in a row did not lower the enthalpy" + where +
-                                            "; NLopt stopped with " + last_code);
+                                            " run(s) in a row did not lower the enthalpy beyond its round-off" + where +
+                                            "; the last ended with " + last_code);
   return finish(Termination::stalled, residual + " > " + tol + ": restarts exhausted (" +
                                           std::to_string(options.max_restarts) + ")" + where +
-                                          "; NLopt stopped with " + last_code);
+                                          "; the last run ended with " + last_code);
 }
 
 }  // namespace oedo

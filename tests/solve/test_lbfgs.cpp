@@ -1,10 +1,12 @@
-// L-BFGS (NLopt) on small random configurations of every loading model: it must reach the
-// relative residual it is asked for and say converged, never claim a convergence it did not reach
-// (budget, stall), and never hand back a state past the core's hard limit.
+// L-BFGS, driven by each library (LBFGSpp, NLopt), on small random configurations of every loading
+// model: it must reach the relative residual it is asked for and say converged, never claim a
+// convergence it did not reach (budget, stall), and never hand back a state past the core's hard
+// limit.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <numeric>
+#include <vector>
 
 #include "oedo/solve/lbfgs.hpp"
 #include "support/random_cluster.hpp"
@@ -58,20 +60,41 @@ LbfgsStatistics expect_converges(State s, const Model& m, double pressure, const
   EXPECT_LE(residual_of(s, m, pressure).relative, options.tolerance) << what;
   EXPECT_GT(r.evaluations, 1) << what;
   EXPECT_LE(r.evaluations, options.max_evaluations + 1) << what;
-  EXPECT_FALSE(stats.nlopt_codes.empty()) << what;
+  EXPECT_FALSE(stats.run_codes.empty()) << what;
   expect_feasible(s, m);
   return stats;
 }
 
-TEST(LbfgsConverges, PistonRandomClusters) {
+// Every test below runs once per library.
+class EachLibrary : public ::testing::TestWithParam<LbfgsLibrary> {
+ protected:
+  LbfgsOptions options() const {
+    LbfgsOptions o;
+    o.library = GetParam();
+    return o;
+  }
+};
+std::string library_name(const ::testing::TestParamInfo<LbfgsLibrary>& info) {
+  return info.param == LbfgsLibrary::nlopt ? "NLopt" : "LBFGSpp";
+}
+#define OEDO_EACH_LIBRARY(Suite)      \
+  class Suite : public EachLibrary {}; \
+  INSTANTIATE_TEST_SUITE_P(, Suite, ::testing::Values(LbfgsLibrary::lbfgspp, LbfgsLibrary::nlopt), library_name)
+OEDO_EACH_LIBRARY(LbfgsConverges);
+OEDO_EACH_LIBRARY(LbfgsPreconditioned);
+OEDO_EACH_LIBRARY(LbfgsLimits);
+OEDO_EACH_LIBRARY(LbfgsPath);
+OEDO_EACH_LIBRARY(LbfgsHardLimit);
+
+TEST_P(LbfgsConverges, PistonRandomClusters) {
   const Model m = model_for(LoadingModel::piston);
   for (double p : {0.1, 3.0})
     for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u})
       expect_converges(testing::random_cluster(seed, m), m, p * m.P_o,
-                       "piston P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+                       "piston P/P_o " + std::to_string(p) + " seed " + std::to_string(seed), options());
 }
 
-TEST(LbfgsConverges, SlabRandomClusters) {
+TEST_P(LbfgsConverges, SlabRandomClusters) {
   const Model m = model_for(LoadingModel::slab);
   int tested = 0;
   for (std::uint64_t seed = 1; seed < 60 && tested < 4; ++seed) {
@@ -79,7 +102,8 @@ TEST(LbfgsConverges, SlabRandomClusters) {
     if (!bonded_network(s)) continue;
     ++tested;
     for (double p : {0.1, 3.0})
-      expect_converges(s, m, p * m.P_o, "slab P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+      expect_converges(s, m, p * m.P_o, "slab P/P_o " + std::to_string(p) + " seed " + std::to_string(seed),
+                       options());
   }
   EXPECT_EQ(tested, 4);
 }
@@ -88,26 +112,27 @@ TEST(LbfgsConverges, SlabRandomClusters) {
 // the model represents: L > 4a for the core's neighbour search, and more than twice the
 // separation of any bonded pair (1.25 to 1.5 at rest), or the minimum image of a bond jumps. Hence
 // frictionless spheres for the free box (16 jam near L = 2.4) and bonds only in a fixed box.
-TEST(LbfgsConverges, BulkIsoFrictionlessRandomClusters) {
+TEST_P(LbfgsConverges, BulkIsoFrictionlessRandomClusters) {
   Model m = model_for(LoadingModel::bulk, BoxMode::iso);
   m.bond_mode = BondMode::none;
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
     State s = testing::random_cluster(seed, m, 16);
     s.bonds = BondList(s.size(), s.pins_per_sphere);
-    expect_converges(s, m, 0.1 * m.P_o, "bulk iso seed " + std::to_string(seed));
+    expect_converges(s, m, 0.1 * m.P_o, "bulk iso seed " + std::to_string(seed), options());
   }
 }
 
-TEST(LbfgsConverges, BulkFixedBoxBondedRandomClusters) {
+TEST_P(LbfgsConverges, BulkFixedBoxBondedRandomClusters) {
   const Model m = model_for(LoadingModel::bulk, BoxMode::fixed);
   for (std::uint64_t seed : {1u, 2u, 3u, 4u})
-    expect_converges(testing::random_cluster(seed, m), m, m.P_o, "bulk fixed seed " + std::to_string(seed));
+    expect_converges(testing::random_cluster(seed, m), m, m.P_o, "bulk fixed seed " + std::to_string(seed),
+                     options());
 }
 
 // The Hessian preconditioner (LbfgsOptions::precondition_every) on the same clusters: the same
 // convergence guarantees, with the preconditioner factorized and, every few iterations, refreshed.
-TEST(LbfgsPreconditioned, ConvergesOnEveryLoadingModel) {
-  LbfgsOptions options;
+TEST_P(LbfgsPreconditioned, ConvergesOnEveryLoadingModel) {
+  LbfgsOptions options = this->options();
   options.precondition_every = 5;
   int refreshes = 0;
   for (LoadingModel loading : {LoadingModel::piston, LoadingModel::bulk}) {
@@ -131,10 +156,10 @@ TEST(LbfgsPreconditioned, ConvergesOnEveryLoadingModel) {
   }
 }
 
-TEST(LbfgsLimits, TinyBudgetReportsMaxIterations) {
+TEST_P(LbfgsLimits, TinyBudgetReportsMaxIterations) {
   const Model m = model_for(LoadingModel::piston);
   State s = testing::random_cluster(1, m);
-  LbfgsOptions options;
+  LbfgsOptions options = this->options();
   options.max_evaluations = 15;
   const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options);
   EXPECT_EQ(r.termination, Termination::max_iterations) << r.message;
@@ -144,10 +169,10 @@ TEST(LbfgsLimits, TinyBudgetReportsMaxIterations) {
 }
 
 // The budget is a bound, not a hint: NLopt's L-BFGS can call the objective once more than its
-// maxeval (the LBFGS approach's test spent 196 of 195 on one path), so the callback enforces it.
+// maxeval (the LBFGS approach's test spent 196 of 195 on one path), so the run enforces it.
 // Every budget from 2 to 120 on three clusters: at most the budget plus the one evaluation of the
 // returned state.
-TEST(LbfgsLimits, NoBudgetIsOverspent) {
+TEST_P(LbfgsLimits, NoBudgetIsOverspent) {
   const Model m = model_for(LoadingModel::piston);
   int capped = 0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
@@ -155,7 +180,7 @@ TEST(LbfgsLimits, NoBudgetIsOverspent) {
     const DofMap dofs = DofMap::build(start, m);
     for (int budget = 2; budget <= 120; ++budget) {
       State s = start;
-      LbfgsOptions options;
+      LbfgsOptions options = this->options();
       options.max_evaluations = budget;
       const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, 3.0 * m.P_o), options);
       ASSERT_LE(r.evaluations, budget + 1) << "seed " << seed << ": " << r.message;
@@ -165,62 +190,74 @@ TEST(LbfgsLimits, NoBudgetIsOverspent) {
   EXPECT_GT(capped, 100);  // most budgets do bind: the bound is exercised
 }
 
-// With plain energy differences NLopt's line search loses the decrease in round-off near 1e-7:
-// the solver must say stalled, name NLopt's code, and keep the best state it reached.
-TEST(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
+// Asked for a relative residual of 1e-15, below what double precision lets these clusters reach
+// (1e-15 to 2e-14, by the energy or by gradient differences), each library must stop in bounded
+// time, say stalled, name itself, and keep the best state it reached. LBFGSpp, before
+// LbfgsRun::kStaleEvaluations, spent the whole budget of 200000 evaluations on the first cluster,
+// its Armijo test passing at an unchanged energy.
+TEST_P(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
   const Model m = model_for(LoadingModel::piston);
-  for (std::uint64_t seed : {1u, 2u}) {
-    State s = testing::random_cluster(seed, m);
-    const double start = residual_of(s, m, m.P_o).relative;
-    LbfgsOptions options;
-    options.gradient_differences = false;
-    const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options);
-    EXPECT_EQ(r.termination, Termination::stalled) << r.message;
-    EXPECT_GT(r.residual.relative, options.tolerance);
-    EXPECT_LT(r.residual.relative, 1e-3 * start);
-    EXPECT_NE(r.message.find("NLOPT_"), std::string::npos) << r.message;
-    EXPECT_DOUBLE_EQ(residual_of(s, m, m.P_o).relative, r.residual.relative);
-  }
+  for (bool differences : {false, true})
+    for (std::uint64_t seed : {1u, 2u}) {
+      const std::string what = "seed " + std::to_string(seed) + (differences ? ", gradient differences" : "");
+      State s = testing::random_cluster(seed, m);
+      const double start = residual_of(s, m, m.P_o).relative;
+      LbfgsOptions options = this->options();
+      options.tolerance = 1e-15;
+      options.gradient_differences = differences;
+      const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options);
+      EXPECT_EQ(r.termination, Termination::stalled) << what << ": " << r.message;
+      EXPECT_LT(r.evaluations, 10000) << what << ": " << r.message;
+      EXPECT_GT(r.residual.relative, options.tolerance) << what;
+      EXPECT_LT(r.residual.relative, 1e-3 * start) << what;
+      EXPECT_NE(r.message.find(GetParam() == LbfgsLibrary::nlopt ? "NLopt run" : "LBFGSpp run"), std::string::npos)
+          << r.message;
+      EXPECT_DOUBLE_EQ(residual_of(s, m, m.P_o).relative, r.residual.relative) << what;
+    }
 }
 
 // The tolerance must not choose the path (LbfgsObjective's kappa, a power of two): from one start a
-// tighter tolerance goes further along the looser one's path, so stopped after the evaluations
-// the looser one took it stands where that one ended, bit for bit. With kappa = 1e-7 / tolerance
-// (before session 21) the test fails: the positions differ.
-TEST(LbfgsPath, ATighterToleranceContinuesTheSamePath) {
+// tighter tolerance goes further along the looser one's path, so the residuals of the states that
+// lowered the enthalpy, in order, are the looser run's followed by more, bit for bit. With kappa =
+// 1e-7 / tolerance (before session 21) the test fails for both libraries: the sequences part.
+TEST_P(LbfgsPath, ATighterToleranceContinuesTheSamePath) {
   const Model m = model_for(LoadingModel::piston);
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     const State start = testing::random_cluster(seed, m);
     const DofMap dofs = DofMap::build(start, m);
     const Enthalpy enthalpy(m, 3.0 * m.P_o);
-    LbfgsOptions loose;
-    loose.tolerance = 1e-9;
-    State a = start;
-    const MinimizeSummary ra = minimize_lbfgs(a, dofs, enthalpy, loose);
-    ASSERT_EQ(ra.termination, Termination::converged) << "seed " << seed << ": " << ra.message;
-    LbfgsOptions tight = loose;
-    tight.tolerance = loose.tolerance / 100.0;
-    State b = start;
-    const MinimizeSummary rb = minimize_lbfgs(b, dofs, enthalpy, tight);
-    ASSERT_EQ(rb.termination, Termination::converged) << "seed " << seed << ": " << rb.message;
-    EXPECT_GT(rb.evaluations, ra.evaluations) << "seed " << seed;
-    // The budget counts NLopt's evaluations; the summary adds the one of the start.
-    tight.max_evaluations = ra.evaluations - 1;
-    State c = start;
-    const MinimizeSummary rc = minimize_lbfgs(c, dofs, enthalpy, tight);
-    EXPECT_EQ(rc.evaluations, ra.evaluations) << "seed " << seed << ": " << rc.message;
-    EXPECT_EQ(c.position, a.position) << "seed " << seed;
-    EXPECT_EQ(c.orientation.size(), a.orientation.size());
-    for (std::size_t i = 0; i < a.orientation.size(); ++i)
-      EXPECT_EQ(c.orientation[i].coeffs(), a.orientation[i].coeffs()) << "seed " << seed << " sphere " << i;
-    EXPECT_EQ(c.walls.top, a.walls.top) << "seed " << seed;
-    EXPECT_EQ(c.walls.bottom, a.walls.bottom) << "seed " << seed;
+    struct Path {
+      std::vector<double> residuals;
+      int evaluations = 0;
+    };
+    auto lowerings = [&](double tolerance) {
+      Path path;
+      std::vector<double>& residuals = path.residuals;
+      LbfgsOptions o = options();
+      o.tolerance = tolerance;
+      o.on_lower = [&](double r) { residuals.push_back(r); };
+      State s = start;
+      const MinimizeSummary r = minimize_lbfgs(s, dofs, enthalpy, o);
+      EXPECT_EQ(r.termination, Termination::converged) << "seed " << seed << ": " << r.message;
+      path.evaluations = r.evaluations;
+      return path;
+    };
+    const Path a = lowerings(1e-9), b = lowerings(1e-11);
+    const std::vector<double>&loose = a.residuals, &tight = b.residuals;
+    ASSERT_GT(loose.size(), 10u) << "seed " << seed;
+    // The tighter stop can come at a trial that did not lower the enthalpy (LBFGSpp, seed 2).
+    ASSERT_GE(tight.size(), loose.size()) << "seed " << seed;
+    EXPECT_GT(b.evaluations, a.evaluations) << "seed " << seed;
+    std::size_t same = 0;
+    while (same < loose.size() && tight[same] == loose[same]) ++same;
+    EXPECT_EQ(same, loose.size()) << "seed " << seed << ": the paths part at lowering " << same << " of "
+                                  << loose.size();
   }
 }
 
 // Overlaps drawn just below the hard limit under a pressure that pushes them into it: line-search
 // trials past the limit happen and must be backed off, and the result stays feasible.
-TEST(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
+TEST_P(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
   const Model m = model_for(LoadingModel::piston);
   int refused = 0;
   for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
@@ -235,7 +272,7 @@ TEST(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
     expect_feasible(s, m);
     const double pressure = 20.0 * m.P_o;
     LbfgsStatistics stats;
-    const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, pressure), LbfgsOptions{}, &stats);
+    const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, pressure), options(), &stats);
     refused += stats.infeasible_trials;
     EXPECT_EQ(r.termination, Termination::converged) << "seed " << seed << ": " << r.message;
     expect_feasible(s, m);
@@ -244,20 +281,20 @@ TEST(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
   EXPECT_GT(refused, 0) << "no trial crossed the limit: the back-off was not exercised";
 }
 
-TEST(LbfgsHardLimit, InfeasibleStartFailsAndLeavesTheState) {
+TEST_P(LbfgsHardLimit, InfeasibleStartFailsAndLeavesTheState) {
   const Model m = model_for(LoadingModel::piston);
   State s = testing::random_cluster(1, m);
   // Push sphere 1 into its parent past delta_max.
   const Eigen::Vector3d d = s.box.minimum_image(s.position[1] - s.position[0]);
   s.position[1] = s.position[0] + d.normalized() * (2 * m.a - 1.2 * m.delta_max);
   const State before = s;
-  const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), LbfgsOptions{});
+  const MinimizeSummary r = minimize_lbfgs(s, DofMap::build(s, m), Enthalpy(m, m.P_o), options());
   EXPECT_EQ(r.termination, Termination::failure);
   EXPECT_NE(r.message.find("infeasible"), std::string::npos) << r.message;
   EXPECT_EQ(s.position, before.position);
 }
 
-TEST(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks) {
+TEST_P(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks) {
   const Model m = model_for(LoadingModel::piston);
   State s = testing::random_cluster(1, m);
   // Sphere 1 pressed into its parent to 1e-9 of the hard limit: the barrier's curvature there is
@@ -266,7 +303,7 @@ TEST(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks) {
   s.position[1] = s.position[0] + d.normalized() * (2 * m.a - m.delta_max + 1e-9);
   expect_feasible(s, m);
   const State before = s;
-  LbfgsOptions o;
+  LbfgsOptions o = options();
   o.max_barrier_stiffening = 1e10;
   const DofMap dofs = DofMap::build(s, m);
   const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, m.P_o), o);
@@ -277,7 +314,7 @@ TEST(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks) {
   // (with one scale throughout, 200000 evaluations left the relative residual at 5).
   State t = before;
   LbfgsStatistics stats;
-  const MinimizeSummary all = minimize_lbfgs(t, dofs, Enthalpy(m, m.P_o), LbfgsOptions{}, &stats);
+  const MinimizeSummary all = minimize_lbfgs(t, dofs, Enthalpy(m, m.P_o), options(), &stats);
   EXPECT_EQ(all.termination, Termination::converged) << all.message;
   EXPECT_GT(stats.rescales, 0);
   EXPECT_LT(all.evaluations, 20000) << all.message;

@@ -13,6 +13,8 @@ enum class LoadingModel { slab, piston, bulk };
 enum class BoxMode { fixed, iso, z };
 enum class PressureProtocol { geometric, linear };
 enum class SolverKind { explicit_stepper, lbfgs, newton };
+/// The library that drives L-BFGS (solver.lbfgs_library).
+enum class LbfgsLibrary { lbfgspp, nlopt };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {
@@ -74,7 +76,8 @@ struct Scene {
     double tolerance = 1e-10;    ///< relative residual force (implicit solvers)
     int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
-    int lbfgs_memory = 10;         ///< L-BFGS correction pairs (NLopt's vector storage)
+    int lbfgs_memory = 10;         ///< L-BFGS correction pairs
+    LbfgsLibrary lbfgs_library = LbfgsLibrary::lbfgspp;  ///< lbfgs: the library that drives it
     /// lbfgs: 0 = diagonal scaling only; n > 0 = preconditioned by the Hessian of each run's start,
     /// refactorized every n iterations (LbfgsOptions::precondition_every). Off by default: on dense
     /// packings a factorization costs many evaluations (bench/README.md).
@@ -90,6 +93,10 @@ struct Scene {
     /// newton: the approach's preconditioner (as lbfgs_precondition_every). On by default: a fresh
     /// sediment's network is sparse, its factorization cheap, and the collapse 1.7x cheaper.
     int lbfgs_approach_precondition_every = 100;
+    /// newton: the approach's library. NLopt: over the default scene's seeds 1-10 the first
+    /// pressure took a median 6.36 s with it and 6.29 s with LBFGSpp, and switching would move every
+    /// measured path (bench/README.md, session 22).
+    LbfgsLibrary lbfgs_approach_library = LbfgsLibrary::nlopt;
     /// newton: the approach also in the passes after a pressure's first one. They start from an
     /// equilibrium plus the bonds one pass changed, which Newton settles in fewer iterations.
     bool lbfgs_approach_after_bond_pass = false;

@@ -1,7 +1,7 @@
 #pragma once
-// L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through NLopt
-// (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state; any
-// other stop is reported as max_iterations, stalled (naming NLopt's code) or failure. The state
+// L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through LBFGSpp
+// or NLopt (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state;
+// any other stop is reported as max_iterations, stalled (naming the library's last code) or failure. The state
 // handed back is always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
 #include <functional>
@@ -24,25 +24,30 @@ class HessianPreconditioner;
 struct LbfgsOptions {
   /// Stop as soon as an evaluated, feasible configuration has Residual::relative <= tolerance.
   double tolerance = 1e-10;
-  /// Enthalpy evaluations, summed over all NLopt runs (each run also evaluates its start once, and
+  /// Enthalpy evaluations, summed over all runs (each run also evaluates its start once, and
   /// the returned state is evaluated once more for the report).
   int max_evaluations = 200000;
-  /// Correction pairs kept by L-BFGS (nlopt_set_vector_storage; NLopt's own default grows as
-  /// 1.3e6 / n and would allocate and use tens of thousands of pairs on small systems).
+  /// Correction pairs kept by L-BFGS (NLopt's own default, were it not set, grows as 1.3e6 / n and
+  /// would allocate and use tens of thousands of pairs on small systems).
   int memory = 10;
-  /// NLopt runs after the first, each from the lowest-enthalpy state so far with a fresh memory,
-  /// when NLopt stops on its own criteria (line-search failure, its fixed absolute gradient test)
-  /// while the residual is still above tolerance. Exhausting them ends the solve as stalled.
+  /// The library that drives each run. LBFGSpp's iteration costs what the enthalpy evaluation
+  /// costs and little more; NLopt's scalar loops took 44 % of an L-BFGS run on 4000 frictionless
+  /// spheres (bench/README.md, session 22).
+  LbfgsLibrary library = LbfgsLibrary::lbfgspp;
+  /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
+  /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient test)
+  /// while the residual is still above tolerance. Exhausting them ends the solve as stalled. Runs
+  /// stopped by us to rescale or to refresh the preconditioner do not count.
   int max_restarts = 30;
-  /// Consecutive NLopt runs that do not lower the enthalpy at all after which the solve is
+  /// Consecutive runs that do not lower the enthalpy at all after which the solve is
   /// reported stalled. Each such run is retried with first trial steps 100 times shorter.
   int stall_runs = 3;
   /// Near the round-off floor of the enthalpy (|dH| below ~1e-9 of its terms), the energy
   /// difference from the lowest point so far is taken from the trapezoidal rule on gradients,
-  /// accurate to O(step^3): without it NLopt's line search cannot see decreases below ~1e-16 |H|
+  /// accurate to O(step^3): without it the line search cannot see decreases below ~1e-16 |H|
   /// and stalls well above a 1e-10 relative residual. Larger differences use the energy itself.
   bool gradient_differences = true;
-  /// Stop (Termination::stalled) instead of starting an NLopt run from a state whose stiffest
+  /// Stop (Termination::stalled) instead of starting a run from a state whose stiffest
   /// interaction, lbfgs_stiffness, exceeds this many times the stiffest one short of the hard-limit
   /// barrier. A line search can end a hair from the limit (7.6e-10 from it on a 32-sphere sediment,
   /// where the barrier's curvature is 1.1e15 k_c), and the one scale every dof then gets makes the
@@ -53,7 +58,7 @@ struct LbfgsOptions {
   /// Called with the relative residual of every state that lowers the enthalpy below a run's start
   /// (progress displays): once per counted iteration.
   std::function<void(double residual)> on_lower;
-  /// 0: NLopt sees the diagonally scaled variables alone. n > 0: each NLopt run also sees them
+  /// 0: the library sees the diagonally scaled variables alone. n > 0: each run also sees them
   /// through the Hessian of its start (factorized, shifted until positive definite;
   /// HessianPreconditioner), and a run stops after n lowering iterations so that the next one
   /// refactorizes at its own start. Those stops do not count against max_restarts.
@@ -65,11 +70,12 @@ struct LbfgsOptions {
 
 /// What happened inside, for logs and tests.
 struct LbfgsStatistics {
-  std::vector<std::string> nlopt_codes;  ///< NLopt's return code of each run, in order
+  std::vector<std::string> run_codes;  ///< how each run ended, in order: the library's code, or "stop" for ours
   int infeasible_trials = 0;  ///< line-search trials refused (past the hard limit, box out of domain)
   int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
   int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
   int refreshes = 0;  ///< runs stopped to refactorize the preconditioner (precondition_every)
+  int round_off_stops = 0;  ///< runs stopped for lowering nothing in LbfgsRun::kStaleEvaluations evaluations
   int factorizations = 0;  ///< of the preconditioner, shifts included
   bool barrier_stop = false;  ///< stopped by max_barrier_stiffening
 };
@@ -77,8 +83,8 @@ struct LbfgsStatistics {
 /// Minimizes `enthalpy` over the dofs of `dofs` (built for `state`), starting from `state`, which
 /// must be feasible (else Termination::failure, state untouched). On return `state` holds the
 /// final configuration, which is feasible. `seconds` is process CPU time. `iterations` counts
-/// evaluations that lowered the objective (NLopt's C API does not report its iteration count), an
-/// upper bound on accepted L-BFGS steps; `evaluations` counts enthalpy evaluations.
+/// evaluations that lowered the objective (NLopt's C API does not report its iteration count; the
+/// same count serves both libraries), an upper bound on accepted L-BFGS steps; `evaluations` counts enthalpy evaluations.
 MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                const LbfgsOptions& options, LbfgsStatistics* statistics = nullptr);
 
@@ -86,13 +92,13 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
 /// hard-limit barrier makes it grow without bound), or all springs of the most bonded sphere.
 double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& model, double max_overlap);
 
-/// The objective NLopt sees, exposed so that tests can check its chain rule. Variables u are a
+/// The objective the library sees, exposed so that tests can check its chain rule. Variables u are a
 /// scaled tangent displacement from a reference state, x = S u (translations, rotation vectors,
 /// wall heights, box strain, as in apply_step), and f(u) = c (H(ref + S u) - H(ref)).
 /// S and c are chosen so that NLopt's fixed test max|df/du| <= 1e-8 sits kappa >= 1e-7 / tolerance
 /// times below the relative residual (it can only fire past our tolerance), and a unit
 /// steepest-descent step moves a sphere by F / K (K the stiffest spring or core: a sane first
-/// line-search trial). kappa is a power of two, under which NLopt's L-BFGS is covariant, so that
+/// line-search trial). kappa is a power of two, under which both libraries' L-BFGS is covariant, so that
 /// from one start every tolerance follows the same path, a tighter one going further along it.
 class LbfgsObjective {
  public:
