@@ -65,10 +65,12 @@ DEFAULT_LAMMPS = "fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-f
 OEDO_KINDS = {
     "newton": {"solver.kind": "newton"},
     "lbfgs": {"solver.kind": "lbfgs"},
-    # Five correction pairs instead of ten: oedo's counterpart of LAMMPS's second timestep. At
-    # N = 4000 it was the faster at phi = 0.70 (3.86 s against 4.78 s) and far the slower at 0.645
-    # (15.3 s against 8.1 s; session 20).
+    # Five correction pairs instead of ten: oedo's counterpart of LAMMPS's second timestep. Over ten
+    # starts at N = 4000 the faster at both densities (session 21, then with NLopt).
     "lbfgs-m5": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5"},
+    # L-BFGS driven by NLopt, the default before session 22 (LBFGSpp since).
+    "lbfgs-nlopt": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt"},
+    "lbfgs-nlopt-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt", "solver.lbfgs_memory": "5"},
     "lbfgs-pre": {"solver.kind": "lbfgs", "solver.lbfgs_precondition_every": "100"},
     "lbfgs-newton": {"solver.kind": "newton", "solver.lbfgs_approach": "1e-6", "solver.lbfgs_approach_from": "0",
                      "solver.lbfgs_approach_budget": "1e6", "solver.lbfgs_approach_precondition_every": "0"},
