@@ -122,8 +122,9 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
   const bool plain = out.need != Need::hessian && dofs.box_strain < 0;
   CoreResult result;
   CompensatedSum energy;
-  auto parts = plain ? run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, value_chunk)
-                     : run_in_chunks<Part>(threads, candidates->size(), out, [](std::size_t k) { return k; }, chunk);
+  const auto anywhere = [](std::size_t k) { return k; };  // a chunk may start at any candidate
+  auto parts = plain ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, value_chunk)
+                     : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, chunk);
   for (const Part& part : parts) {
     energy.add(part.energy);
     result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);

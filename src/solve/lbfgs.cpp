@@ -15,6 +15,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "cholmod_wrap.hpp"
 #include "hessian_preconditioner.hpp"
@@ -118,19 +119,18 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   const Model& m = enthalpy_.model();
   if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
   apply_step(work_, dofs_, step);
-  const Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
+  Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
   if (!ev.feasible || !std::isfinite(ev.energy.total())) return p;
   p.feasible = true;
   p.energy = ev.energy.total();
   p.energy_terms = std::abs(ev.energy.bonds) + std::abs(ev.energy.core) + std::abs(ev.energy.walls) +
                    std::abs(ev.energy.load);
-  p.local_gradient = ev.gradient;
   p.max_overlap = ev.max_overlap;
   p.residual = measure_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
 
   // Back to u: x = D(eps) (x0 + y) gives dH/dy = D dH/dx; exp(theta + d) = exp(J_l d) exp(theta)
   // gives dH/dtheta = J_l^T (local torque gradient); walls and strain add, so they chain as 1.
-  Eigen::VectorXd g = ev.gradient;
+  Eigen::VectorXd g = std::move(ev.gradient);  // not needed after this
   if (dofs_.box_strain >= 0) {
     const double stretch = std::exp(step[dofs_.box_strain]);
     const int first = dofs_.box_mode == BoxMode::iso ? 0 : 2;
@@ -138,7 +138,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
       for (int c = first; c < 3; ++c) g[t + c] *= stretch;
   }
   for (int r : dofs_.rotation)
-    if (r >= 0) g.segment<3>(r) = left_jacobian(step.segment<3>(r)).transpose() * ev.gradient.segment<3>(r);
+    if (r >= 0) g.segment<3>(r) = (left_jacobian(step.segment<3>(r)).transpose() * g.segment<3>(r)).eval();
   p.gradient = scale_energy_ * scale_.cwiseProduct(g);
   if (pre_) p.gradient = pre_->gradient_to_u(p.gradient);
   return p;

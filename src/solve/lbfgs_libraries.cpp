@@ -74,7 +74,8 @@ LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory) {
   // LBFGSpp's first trial moves its variables a unit length along -g; ours is meant to be the unit
   // steepest-descent step in u (LbfgsObjective). In w = u / |g(0)| the two agree, and L-BFGS's
   // later steps are invariant under a uniform scale (a power of two scales it exactly). Without,
-  // the first line search of a run from a start 1e7 times too short exhausted its 20 trials.
+  // every run on the peer problem (N = 4000, phi = 0.645) ended in a failed line search: 31 runs,
+  // 683 evaluations, the relative residual still 1.5.
   Eigen::VectorXd g0(n), u(n), gu(n);
   const double f0 = run.evaluate(static_cast<unsigned>(n), Eigen::VectorXd::Zero(n).eval().data(), g0.data());
   if (run.stop_requested) return {"stop"};

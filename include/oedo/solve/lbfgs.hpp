@@ -1,8 +1,8 @@
 #pragma once
 // L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through LBFGSpp
 // or NLopt (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state;
-// any other stop is reported as max_iterations, stalled (naming the library's last code) or failure. The state
-// handed back is always feasible (no overlap past the hard limit).
+// any other stop is reported as max_iterations, stalled (naming the library's last code) or
+// failure. The state handed back is always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
 #include <functional>
 #include <limits>
@@ -35,8 +35,8 @@ struct LbfgsOptions {
   /// spheres (bench/README.md, session 22).
   LbfgsLibrary library = LbfgsLibrary::lbfgspp;
   /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
-  /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient test)
-  /// while the residual is still above tolerance. Exhausting them ends the solve as stalled. Runs
+  /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient
+  /// test) while the residual is still above tolerance. Exhausting them ends the solve as stalled. Runs
   /// stopped by us to rescale or to refresh the preconditioner do not count.
   int max_restarts = 30;
   /// Consecutive runs that do not lower the enthalpy at all after which the solve is
@@ -70,12 +70,13 @@ struct LbfgsOptions {
 
 /// What happened inside, for logs and tests.
 struct LbfgsStatistics {
-  std::vector<std::string> run_codes;  ///< how each run ended, in order: the library's code, or "stop" for ours
+  /// How each run ended, in order: the library's code, or "stop" for one of ours.
+  std::vector<std::string> run_codes;
   int infeasible_trials = 0;  ///< line-search trials refused (past the hard limit, box out of domain)
   int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
   int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
   int refreshes = 0;  ///< runs stopped to refactorize the preconditioner (precondition_every)
-  int round_off_stops = 0;  ///< runs stopped for lowering nothing in LbfgsRun::kStaleEvaluations evaluations
+  int round_off_stops = 0;  ///< runs stopped after LbfgsRun::kStaleEvaluations without progress
   int factorizations = 0;  ///< of the preconditioner, shifts included
   bool barrier_stop = false;  ///< stopped by max_barrier_stiffening
 };
@@ -84,7 +85,8 @@ struct LbfgsStatistics {
 /// must be feasible (else Termination::failure, state untouched). On return `state` holds the
 /// final configuration, which is feasible. `seconds` is process CPU time. `iterations` counts
 /// evaluations that lowered the objective (NLopt's C API does not report its iteration count; the
-/// same count serves both libraries), an upper bound on accepted L-BFGS steps; `evaluations` counts enthalpy evaluations.
+/// same count serves both libraries), an upper bound on accepted L-BFGS steps; `evaluations`
+/// counts enthalpy evaluations.
 MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy& enthalpy,
                                const LbfgsOptions& options, LbfgsStatistics* statistics = nullptr);
 
@@ -98,8 +100,8 @@ double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& mode
 /// S and c are chosen so that NLopt's fixed test max|df/du| <= 1e-8 sits kappa >= 1e-7 / tolerance
 /// times below the relative residual (it can only fire past our tolerance), and a unit
 /// steepest-descent step moves a sphere by F / K (K the stiffest spring or core: a sane first
-/// line-search trial). kappa is a power of two, under which both libraries' L-BFGS is covariant, so that
-/// from one start every tolerance follows the same path, a tighter one going further along it.
+/// line-search trial). kappa is a power of two, under which both libraries' L-BFGS is covariant, so
+/// that from one start every tolerance follows the same path, a tighter one going further along it.
 class LbfgsObjective {
  public:
   /// stiffness: K above, e.g. lbfgs_stiffness(reference, ...).
@@ -111,7 +113,6 @@ class LbfgsObjective {
     double energy = 0.0;             ///< H at the point (simulation units), +inf if infeasible
     double energy_terms = 0.0;       ///< sum of |term|: the scale of H's round-off
     Eigen::VectorXd gradient;        ///< df/du (empty if infeasible)
-    Eigen::VectorXd local_gradient;  ///< dH over the tangent dofs at the point (empty if infeasible)
     Residual residual;
     double max_overlap = 0.0;        ///< largest pair or wall overlap at the point
   };
