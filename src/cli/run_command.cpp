@@ -138,9 +138,10 @@ void run(const RunOptions& opt) {
   if (!opt.quiet) {
     std::printf("# oedo run: N = %d, %zu pressure steps from %g to %g P_o, %s solver, writing %s%s\n", state.size(),
                 pressures.size(), pressures.front(), pressures.back(),
-                scene.solver.kind == SolverKind::newton   ? "newton"
-                : scene.solver.kind == SolverKind::lbfgs ? "lbfgs"
-                                                         : "explicit",
+                scene.solver.kind == SolverKind::newton  ? "newton"
+                : scene.solver.kind != SolverKind::lbfgs ? "explicit"
+                : scene.solver.lbfgs_library == LbfgsLibrary::nlopt ? "lbfgs (NLopt)"
+                                                                    : "lbfgs (LBFGSpp)",
                 path.c_str(), first_step > 0 ? fmt::format(" (resumed at step {})", first_step).c_str() : "");
     print_header();
   }
