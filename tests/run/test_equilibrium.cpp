@@ -267,8 +267,9 @@ TEST(SlabLoading, ALoneTetrahedronTurnsOverAndTheSlabsSwap) {
 
 class ImplicitResidual : public ::testing::TestWithParam<SolverKind> {};
 
-// Up to P/P_o = 12.8: Newton's path to 6.4 broke no bond once its L-BFGS approach ran on LBFGSpp
-// (session 22), and up to 12.8 it breaks 42 (L-BFGS: 121).
+// Up to P/P_o = 12.8, where both solvers break bonds whatever their path: to 6.4 they broke 6 and 1
+// (L-BFGS on LBFGSpp, session 22), and Newton none while its approach ran on LBFGSpp; to 12.8, 131
+// and 121.
 TEST_P(ImplicitResidual, SmallBreakableCompactionReaches1e9EveryStep) {
   Scene scene = small_sediment({"pressure.P_1=0.05", "pressure.ratio=2", "pressure.P_max=13", "solver.tolerance=1e-10"});
   scene.solver.kind = GetParam();
