@@ -4,10 +4,12 @@
 #include <LBFGS.h>
 #include <nlopt.h>
 
+#include <cmath>
 #include <exception>
 #include <memory>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "lbfgs_run.hpp"

@@ -30,9 +30,8 @@ struct LbfgsOptions {
   /// Correction pairs kept by L-BFGS (NLopt's own default, were it not set, grows as 1.3e6 / n and
   /// would allocate and use tens of thousands of pairs on small systems).
   int memory = 10;
-  /// The library that drives each run. LBFGSpp's iteration costs what the enthalpy evaluation
-  /// costs and little more; NLopt's scalar loops took 44 % of an L-BFGS run on 4000 frictionless
-  /// spheres (bench/README.md, session 22).
+  /// The library that drives each run. On 4000 frictionless spheres LBFGSpp's own work was about
+  /// 20 % of an L-BFGS run, NLopt's scalar loops 44 % (bench/README.md, session 22).
   LbfgsLibrary library = LbfgsLibrary::lbfgspp;
   /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
   /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient
