@@ -251,7 +251,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     summary.evaluations += run.evaluations;
     summary.iterations += std::max(0, run.lowered - 1);
     last_code = run.converged   ? "the residual test"
-                : run.round_off ? fmt::format("{} evaluations in a row without a lowering or a lower residual",
+                : run.went_stale ? fmt::format("{} evaluations in a row without a lowering or a lower residual",
                                               detail::LbfgsRun::kStaleEvaluations)
                                 : end.code;
     stats.run_codes.push_back(end.code);
@@ -282,9 +282,9 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       ++stats.refreshes;
       ++refresh_runs;
     }
-    // A run that stopped making progress (LbfgsRun::round_off) did not progress.
-    if (run.round_off) ++stats.round_off_stops;
-    const bool progressed = run.lowered > 1 && !run.round_off;
+    // A run that stopped making progress (LbfgsRun::went_stale) did not progress.
+    if (run.went_stale) ++stats.stale_stops;
+    const bool progressed = run.lowered > 1 && !run.went_stale;
     reference = objective.state_at(run.base_u);
     if (end.fatal) {
       state = reference;

@@ -69,9 +69,9 @@ LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory) {
   param.epsilon_rel = 0.0;
   param.max_iterations = 0;  // the evaluation budget is ours
   // Of LBFGSpp's line searches on the peer problem (bench/peer, N = 4000, phi = 0.645, ten starts,
-  // 5 pairs): backtracking to the Wolfe conditions took a median 6.90 s, to the strong Wolfe
-  // conditions 7.26 s; Nocedal and Wright's zoom spent the whole budget (200000 evaluations) below a
-  // relative residual of 2e-8 on every start tried.
+  // 5 pairs, a prototype build): backtracking to the Wolfe conditions took a median 6.90 s, to the
+  // strong Wolfe conditions 7.26 s; Nocedal and Wright's zoom, tried on seed 6, spent the whole
+  // budget (200000 evaluations) below a relative residual of 2e-8.
   param.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_WOLFE;
   // LBFGSpp's first trial moves its variables a unit length along -g; ours is meant to be the unit
   // steepest-descent step in u (LbfgsObjective). In w = u / |g(0)| the two agree, and L-BFGS's

@@ -70,7 +70,7 @@ double LbfgsRun::evaluate(unsigned n, const double* x, double* grad) {
   } else if (lowers) {
     stale = 0;
   } else if (++stale >= kStaleEvaluations) {
-    round_off = true;
+    went_stale = true;
     stop();
   }
   if (lowers) {

@@ -36,7 +36,7 @@ struct LbfgsRun {
   static constexpr int kStaleEvaluations = 100;
   int stale = 0;
   double lowest_residual = 0.0;
-  bool round_off = false;
+  bool went_stale = false;
 
   bool have_base = false;
   Eigen::VectorXd base_u, base_gradient;

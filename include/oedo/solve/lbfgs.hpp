@@ -38,8 +38,8 @@ struct LbfgsOptions {
   /// test) while the residual is still above tolerance. Exhausting them ends the solve as stalled. Runs
   /// stopped by us to rescale or to refresh the preconditioner do not count.
   int max_restarts = 30;
-  /// Consecutive runs that do not lower the enthalpy at all after which the solve is
-  /// reported stalled. Each such run is retried with first trial steps 100 times shorter.
+  /// Consecutive runs that do not lower the enthalpy at all, or that stop on LbfgsRun's rule for
+  /// runs gone stale (kStaleEvaluations), after which the solve is reported stalled. Each such run is retried with first trial steps 100 times shorter.
   int stall_runs = 3;
   /// Near the round-off floor of the enthalpy (|dH| below ~1e-9 of its terms), the energy
   /// difference from the lowest point so far is taken from the trapezoidal rule on gradients,
@@ -75,7 +75,7 @@ struct LbfgsStatistics {
   int gradient_differences = 0;  ///< evaluations whose energy difference came from the gradients
   int rescales = 0;  ///< runs stopped to rescale, their start's barrier contact having backed off
   int refreshes = 0;  ///< runs stopped to refactorize the preconditioner (precondition_every)
-  int round_off_stops = 0;  ///< runs stopped after LbfgsRun::kStaleEvaluations without progress
+  int stale_stops = 0;  ///< runs stopped after LbfgsRun::kStaleEvaluations without progress
   int factorizations = 0;  ///< of the preconditioner, shifts included
   bool barrier_stop = false;  ///< stopped by max_barrier_stiffening
 };
