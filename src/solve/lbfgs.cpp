@@ -250,10 +250,10 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     ++runs;
     summary.evaluations += run.evaluations;
     summary.iterations += std::max(0, run.lowered - 1);
-    last_code = run.converged   ? "the residual test"
+    last_code = run.converged    ? "the residual test"
                 : run.went_stale ? fmt::format("{} evaluations in a row without a lowering or a lower residual",
-                                              detail::LbfgsRun::kStaleEvaluations)
-                                : end.code;
+                                               detail::LbfgsRun::kStaleEvaluations)
+                                 : end.code;
     stats.run_codes.push_back(end.code);
     stats.infeasible_trials += run.infeasible;
     stats.gradient_differences += run.gradient_differences;
