@@ -80,7 +80,7 @@ void set_relax(cholmod_common* c, const std::string& relax) {
 }
 
 Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
-            const std::string& ordering, int threads, const std::string& relax) {
+            const std::string& ordering, int threads, const std::string& relax, bool evaluations_only) {
   const oedo::DofMap dofs = oedo::DofMap::build(state, model);
   const oedo::Enthalpy enthalpy(model, p * model.P_o, threads);
   Row row;
@@ -94,6 +94,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   row.value = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::value); });
   row.contacts = ev.contacts + ev.wall_contacts;
   row.gradient = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::gradient); });
+  if (evaluations_only) return row;  // the L-BFGS kernels; the rest is Newton's and costs seconds per state
   row.hessian = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::hessian); });
   Eigen::SparseMatrix<double> h;
   row.matrix = time_median(repeat, [&] { h = oedo::detail::upper_from_triplets(ev.triplets, dofs.size, threads); });
@@ -174,6 +175,9 @@ int main(int argc, char** argv) {
   app.add_option("--relax", relax, "CHOLMOD supernode amalgamation, each measured in turn: default (oedo's: "
                  "8,32,96/0.8,0.1,0.05) | n0,n1,n2/z0,z1,z2 (nrelax, zrelax; CHOLMOD's own 4,16,48/0.8,0.1,0.05)")
       ->capture_default_str();
+  bool evaluations_only = false;
+  app.add_flag("--evaluations-only", evaluations_only,
+               "value and gradient alone (L-BFGS's kernels); the other columns print 0");
   CLI11_PARSE(app, argc, argv);
   try {
     std::printf("# blas: %s\n", oedo::blas_description().c_str());
@@ -184,7 +188,8 @@ int main(int argc, char** argv) {
       const oedo::Model model = oedo::Model::from_scene(scene);
       const oedo::State state = oedo::build_initial_state(scene, model);
       for (const std::string& r : relax)
-        for (int t : threads) print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r));
+        for (int t : threads)
+          print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r, evaluations_only));
       return 0;
     }
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -196,7 +201,7 @@ int main(int argc, char** argv) {
       for (const std::string& r : relax)
         for (int t : threads)
           print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
-                        ordering, t, r));
+                        ordering, t, r, evaluations_only));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_kernels: %s\n", e.what());

@@ -33,8 +33,9 @@ std::vector<BarrierContact> Enthalpy::barrier_contacts(const State& state, const
     c.curvature = law.d2;
     return c;
   };
-  for (const auto& [i, j] : contacts_.candidates(state)) {
-    const Eigen::Vector3d d = image(state.position[j] - state.position[i]);
+  for (const CandidatePair& pair : contacts_.candidates(state)) {
+    const int i = pair.i, j = pair.j;
+    const Eigen::Vector3d d = pair.separation(image, state.position.data());
     if (!(d.squaredNorm() < reach * reach)) continue;
     const double r = d.norm();
     BarrierContact c = barrier(i * (n + 2) + j, 2.0 * model_.a - r);

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "oedo/model/cell_list.hpp"
 
 namespace oedo {
 
-const std::vector<std::pair<int, int>>& ContactList::candidates(const State& state) {
+const std::vector<CandidatePair>& ContactList::candidates(const State& state) {
   if (!covers(state)) rebuild(state);
   return pairs_;
 }
@@ -18,13 +20,12 @@ bool ContactList::covers(const State& state) const {
   Eigen::Vector3d stretch = Eigen::Vector3d::Ones();
   for (int c = 0; c < 3; ++c)
     if (state.box.periodic(c)) stretch[c] = state.box.length[c] / reference_box_.length[c];
-  // Once per evaluation over every sphere: MinimumImage's inlined rounding and one square root
-  // at the end (sqrt is monotonic, so the largest norm is the root of the largest square), not a
-  // libm rounding, three divisions and a root per sphere (5 % of an L-BFGS run on the peer problem).
-  const MinimumImage image(state.box);
+  // The displacements as they are, with no periodic image: the pairs' images were fixed at the
+  // search, so a sphere moved by a period (positions are never wrapped, but a state could come
+  // wrapped) must force a new one. One square root at the end: sqrt is monotonic.
   double u2_max = 0.0;
   for (std::size_t i = 0; i < reference_.size(); ++i)
-    u2_max = std::max(u2_max, image(state.position[i] - stretch.cwiseProduct(reference_[i])).squaredNorm());
+    u2_max = std::max(u2_max, (state.position[i] - stretch.cwiseProduct(reference_[i])).squaredNorm());
   return stretch.minCoeff() * (contact_ + built_skin_) - 2.0 * std::sqrt(u2_max) >= contact_;
 }
 
@@ -35,7 +36,16 @@ void ContactList::rebuild(const State& state) {
     if (state.box.periodic(c)) shortest = std::min(shortest, state.box.length[c]);
   built_skin_ = std::clamp(0.999 * shortest / 2.0 - contact_, 0.0, skin_);
   const CellList cells(state.box, state.position, contact_ + built_skin_);
-  pairs_ = cells.sorted_pairs();
+  const MinimumImage image(state.box);
+  pairs_.clear();
+  for (const auto& [i, j] : cells.sorted_pairs()) {
+    const Eigen::Vector3d n = image.image_of(state.position[j] - state.position[i]);
+    if (!(n.cwiseAbs().maxCoeff() <= INT16_MAX))
+      throw std::runtime_error("contact list: spheres " + std::to_string(i) + " and " + std::to_string(j) +
+                               " lie more than 32767 periods apart");
+    pairs_.push_back({i, j, {static_cast<std::int16_t>(n.x()), static_cast<std::int16_t>(n.y()),
+                             static_cast<std::int16_t>(n.z())}});
+  }
   reference_ = state.position;
   reference_box_ = state.box;
   ++rebuilds_;

@@ -64,7 +64,7 @@ struct CorePair {
 }  // namespace
 
 CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out,
-                           const std::vector<std::pair<int, int>>* candidates, int threads) {
+                           const std::vector<CandidatePair>* candidates, int threads) {
   const Eigen::Matrix3d strain = strain_generator(dofs.box_mode);
   if (!candidates) {
     CorePair pair{dofs, model, out, strain, {}, {}};
@@ -79,14 +79,13 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
   };
   // Plain pointers, captured by value: through references the compiler reloaded both vectors' data
   // pointers at every candidate, since the assembly's stores might have moved them.
-  const std::pair<int, int>* const pairs = candidates->data();
+  const CandidatePair* const pairs = candidates->data();
   const Eigen::Vector3d* const x = state.position.data();
   auto chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
     CorePair pair{dofs, model, into, strain, {}, {}};
     for (std::size_t k = begin; k < end; ++k) {
-      const auto [i, j] = pairs[k];
-      const Eigen::Vector3d c = image(x[j] - x[i]);
-      if (c.squaredNorm() < contact2) pair(i, j, c);
+      const Eigen::Vector3d c = pairs[k].separation(image, x);
+      if (c.squaredNorm() < contact2) pair(pairs[k].i, pairs[k].j, c);
     }
     part = {pair.result, pair.energy};
   };
@@ -101,8 +100,7 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     double max_overlap = 0.0;
     int contacts = 0;
     for (std::size_t k = begin; k < end; ++k) {
-      const auto [i, j] = pairs[k];
-      const Eigen::Vector3d c = image(x[j] - x[i]);
+      const Eigen::Vector3d c = pairs[k].separation(image, x);
       const double r2 = c.squaredNorm();
       if (!(r2 < contact2)) continue;
       const double r = std::sqrt(r2), delta = diameter - r;
@@ -112,8 +110,9 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
       ++contacts;
       if (!gradient || !std::isfinite(law.value)) continue;
       const Eigen::Vector3d g = -law.d1 * (c / r);
-      if (translation[i] >= 0) Eigen::Map<Eigen::Vector3d>(gradient + translation[i]) -= g;
-      if (translation[j] >= 0) Eigen::Map<Eigen::Vector3d>(gradient + translation[j]) += g;
+      const int ti = translation[pairs[k].i], tj = translation[pairs[k].j];
+      if (ti >= 0) Eigen::Map<Eigen::Vector3d>(gradient + ti) -= g;
+      if (tj >= 0) Eigen::Map<Eigen::Vector3d>(gradient + tj) += g;
     }
     part.result.max_overlap = max_overlap;
     part.result.contacts = contacts;

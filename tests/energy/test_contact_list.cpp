@@ -80,6 +80,26 @@ TEST(ContactList, ReusedListGivesTheSameEvaluationAsAFreshOne) {
   }
 }
 
+// The list keeps each pair's periodic image from its search, so a state whose positions come
+// wrapped (a sphere moved by whole periods) must force a new search, not reuse stale images.
+TEST(ContactList, ASphereMovedByAPeriodForcesANewSearch) {
+  for (BoxMode mode : {BoxMode::fixed, BoxMode::iso}) {
+    Soup s = random_soup(6, mode);
+    const DofMap dofs = DofMap::build(s.state, s.model);
+    const Enthalpy kept(s.model, 1.0);
+    const Evaluation before = kept.evaluate(s.state, dofs, Need::hessian);
+    ASSERT_GT(before.contacts, 100);
+    for (int i = 0; i < 40; ++i)
+      s.state.position[i] += Eigen::Vector3d(i % 3 == 0 ? s.state.box.length.x() : 0.0,
+                                             i % 3 == 1 ? -2.0 * s.state.box.length.y() : 0.0,
+                                             i % 3 == 2 ? s.state.box.length.z() : 0.0);
+    const Evaluation wrapped = kept.evaluate(s.state, dofs, Need::hessian);
+    EXPECT_EQ(kept.contact_searches(), 2);
+    EXPECT_EQ(wrapped.contacts, before.contacts);
+    expect_same(wrapped, Enthalpy(s.model, 1.0).evaluate(s.state, dofs, Need::hessian));
+  }
+}
+
 TEST(ContactList, AnAffineSqueezeBeyondTheSkinForcesANewSearch) {
   Soup s = random_soup(4, BoxMode::iso);
   const DofMap dofs = DofMap::build(s.state, s.model);

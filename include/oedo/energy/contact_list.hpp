@@ -4,12 +4,26 @@
 // come within 2a: while s_min (2a + skin) - 2 u_max >= 2a, with s_min the smallest box stretch since
 // the reference (the box strain scales positions affinely) and u_max the largest sphere displacement
 // beyond that affine motion. A cell list per evaluation cost more than the contacts themselves.
-#include <utility>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "oedo/model/state.hpp"
 
 namespace oedo {
+
+/// A candidate pair (i < j) and the periodic image of j it was found at: x_j - x_i + L n is the
+/// pair's separation (MinimumImage::shifted). While the list covers a state, n stays the nearest
+/// image of every pair that can touch, so an evaluation adds L n where it would round: the same
+/// bits, and the rounding had been 60 % of the candidate loop on frictionless spheres.
+struct CandidatePair {
+  int i, j;
+  std::array<std::int16_t, 3> image;
+
+  Eigen::Vector3d separation(const MinimumImage& box, const Eigen::Vector3d* x) const {
+    return box.shifted(x[j] - x[i], image[0], image[1], image[2]);
+  }
+};
 
 class ContactList {
  public:
@@ -19,7 +33,7 @@ class ContactList {
   /// Candidate pairs (i < j) for `state`, rebuilt first when the list no longer covers it. Sorted,
   /// so the pairs within contact are visited in an order set by the positions alone, whatever the
   /// reference was: an evaluation stays a pure function of the configuration.
-  const std::vector<std::pair<int, int>>& candidates(const State& state);
+  const std::vector<CandidatePair>& candidates(const State& state);
 
   int rebuilds() const { return rebuilds_; }
 
@@ -31,7 +45,7 @@ class ContactList {
   double built_skin_ = 0.0;
   PeriodicBox reference_box_;
   std::vector<Eigen::Vector3d> reference_;
-  std::vector<std::pair<int, int>> pairs_;
+  std::vector<CandidatePair> pairs_;
   int rebuilds_ = 0;
 };
 

@@ -6,6 +6,7 @@
 
 #include "oedo/energy/assembly.hpp"
 #include "oedo/energy/bond_groups.hpp"
+#include "oedo/energy/contact_list.hpp"
 #include "oedo/energy/dof_map.hpp"
 #include "oedo/model/model.hpp"
 #include "oedo/model/state.hpp"
@@ -26,7 +27,7 @@ struct CoreResult {
 /// Soft core of overlapping pairs (and its hard-limit barrier). Pairs from `candidates` (a
 /// ContactList's, covering the state; split over `threads`) or, without, from a cell list.
 CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out,
-                           const std::vector<std::pair<int, int>>* candidates = nullptr, int threads = 1);
+                           const std::vector<CandidatePair>* candidates = nullptr, int threads = 1);
 
 /// Piston walls: the core law of overlap a - (distance to the wall). Zero without walls.
 CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);

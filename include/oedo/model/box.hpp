@@ -49,6 +49,7 @@ class MinimumImage {
       periodic_[c] = box.periodic(c);
       length_[c] = box.length[c];
       inverse_[c] = periodic_[c] ? 1.0 / box.length[c] : 0.0;
+      shift_[c] = periodic_[c] ? box.length[c] : 0.0;
     }
   }
   /// Component by component in registers: a loop over d's entries kept d in memory, and reading
@@ -56,6 +57,19 @@ class MinimumImage {
   /// of an L-BFGS run on frictionless spheres sat on that load, `perf annotate`).
   Eigen::Vector3d operator()(const Eigen::Vector3d& d) const {
     return Eigen::Vector3d(shortest(d.x(), 0), shortest(d.y(), 1), shortest(d.z(), 2));
+  }
+
+  /// The image n with operator()(d) = d + L n (0 along an axis that is not periodic), as a
+  /// double per axis: each one an integer.
+  Eigen::Vector3d image_of(const Eigen::Vector3d& d) const {
+    Eigen::Vector3d n;
+    for (int c = 0; c < 3; ++c) n[c] = periodic_[c] ? -nearest_integer(d[c] * inverse_[c]) : 0.0;
+    return n;
+  }
+  /// d + L n for a known image n: operator()'s arithmetic without its rounding, so equal to it bit
+  /// for bit wherever n = image_of(d) (up to the sign of an exactly zero component).
+  Eigen::Vector3d shifted(const Eigen::Vector3d& d, double nx, double ny, double nz) const {
+    return Eigen::Vector3d(d.x() + shift_[0] * nx, d.y() + shift_[1] * ny, d.z() + shift_[2] * nz);
   }
 
  private:
@@ -70,7 +84,7 @@ class MinimumImage {
     return std::copysign((x + shift) - shift, x);
   }
   std::array<bool, 3> periodic_{};
-  std::array<double, 3> length_{}, inverse_{};
+  std::array<double, 3> length_{}, inverse_{}, shift_{};
 };
 
 }  // namespace oedo
