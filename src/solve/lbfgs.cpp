@@ -74,7 +74,11 @@ double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& mode
 
 LbfgsObjective::LbfgsObjective(const State& reference, const DofMap& dofs, const Enthalpy& enthalpy,
                                double tolerance, double stiffness)
-    : reference_(reference), dofs_(dofs), enthalpy_(enthalpy), work_(reference) {
+    : reference_(reference),
+      dofs_(dofs),
+      enthalpy_(enthalpy),
+      work_(reference),
+      rotates_(std::any_of(dofs.rotation.begin(), dofs.rotation.end(), [](int r) { return r >= 0; })) {
   const Model& m = enthalpy.model();
   const ResidualScales rs = residual_scales(reference, m, enthalpy.pressure());
   const double f0 = rs.sphere;
@@ -113,7 +117,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   // Only the kinematics change between evaluations: copying them (not the pins, not the bonds)
   // keeps an evaluation O(N).
   work_.position = reference_.position;
-  work_.orientation = reference_.orientation;
+  if (rotates_) work_.orientation = reference_.orientation;  // else never changed: apply_step turns none
   work_.walls = reference_.walls;
   work_.box = reference_.box;
   const Model& m = enthalpy_.model();
@@ -126,7 +130,7 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   p.energy_terms = std::abs(ev.energy.bonds) + std::abs(ev.energy.core) + std::abs(ev.energy.walls) +
                    std::abs(ev.energy.load);
   p.max_overlap = ev.max_overlap;
-  p.residual = measure_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
+  p.relative_residual = relative_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
 
   // Back to u: x = D(eps) (x0 + y) gives dH/dy = D dH/dx; exp(theta + d) = exp(J_l d) exp(theta)
   // gives dH/dtheta = J_l^T (local torque gradient); walls and strain add, so they chain as 1.

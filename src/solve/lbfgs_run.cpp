@@ -64,8 +64,8 @@ double LbfgsRun::evaluate(unsigned n, const double* x, double* grad) {
     }
   }
   const bool lowers = !have_base || value < base_value;
-  if (!have_base || p.residual.relative < lowest_residual) {
-    lowest_residual = p.residual.relative;
+  if (!have_base || p.relative_residual < lowest_residual) {
+    lowest_residual = p.relative_residual;
     stale = 0;
   } else if (lowers) {
     stale = 0;
@@ -76,11 +76,9 @@ double LbfgsRun::evaluate(unsigned n, const double* x, double* grad) {
   if (lowers) {
     have_base = true;
     base_u = u;
-    base_gradient = p.gradient;
     base_value = value;
     base_energy = p.energy;
     base_terms = p.energy_terms;
-    base_residual = p.residual;
     ++lowered;
     if (lbfgs_stiffness_at(short_of_barrier, p.max_overlap, objective->model()) < rescale_below) {
       rescale = true;
@@ -91,14 +89,15 @@ double LbfgsRun::evaluate(unsigned n, const double* x, double* grad) {
       stop();
     }
     // A run's first evaluation is its start, not an iteration (see summary.iterations).
-    if (options->on_lower && lowered > 1) options->on_lower(p.residual.relative);
+    if (options->on_lower && lowered > 1) options->on_lower(p.relative_residual);
   }
-  if (p.residual.relative <= options->tolerance) {
+  if (p.relative_residual <= options->tolerance) {
     converged = true;
     converged_u = u;
     stop();
   }
   if (grad) std::copy(p.gradient.data(), p.gradient.data() + n, grad);
+  if (lowers) base_gradient = std::move(p.gradient);  // a move, not a copy: p ends here
   return value;
 }
 

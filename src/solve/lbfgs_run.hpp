@@ -41,7 +41,6 @@ struct LbfgsRun {
   bool have_base = false;
   Eigen::VectorXd base_u, base_gradient;
   double base_value = 0.0, base_energy = 0.0, base_terms = 0.0;
-  Residual base_residual;
 
   bool converged = false;
   Eigen::VectorXd converged_u;

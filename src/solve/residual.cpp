@@ -1,5 +1,6 @@
 #include "oedo/solve/residual.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -37,6 +38,16 @@ Eigen::VectorXd relative_gradient(const Eigen::VectorXd& gradient, const DofMap&
   return r;
 }
 
+namespace {
+
+double relative_to_scales(double force_max, double torque_max, double wall_max, double box,
+                          const ResidualScales& scales) {
+  return std::max({force_max / scales.sphere, torque_max / (scales.lever * scales.sphere), wall_max / scales.wall,
+                   box / scales.box});
+}
+
+}  // namespace
+
 Residual measure_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales) {
   Residual r;
   double f2 = 0.0, t2 = 0.0;
@@ -58,9 +69,21 @@ Residual measure_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, c
   if (dofs.wall_bottom >= 0)
     r.wall_max = std::max(std::abs(gradient[dofs.wall_bottom]), std::abs(gradient[dofs.wall_top]));
   if (dofs.box_strain >= 0) r.box = std::abs(gradient[dofs.box_strain]);
-  r.relative = std::max({r.force_max / scales.sphere, r.torque_max / (scales.lever * scales.sphere),
-                         r.wall_max / scales.wall, r.box / scales.box});
+  r.relative = relative_to_scales(r.force_max, r.torque_max, r.wall_max, r.box, scales);
   return r;
+}
+
+double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales) {
+  // max_i sqrt(s_i) = sqrt(max_i s_i): the root is correctly rounded, hence monotonic.
+  double f2_max = 0.0, t2_max = 0.0, wall = 0.0, box = 0.0;
+  for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
+    f2_max = std::max(f2_max, gradient.segment<3>(dofs.translation[i]).squaredNorm());
+    if (dofs.rotation[i] >= 0) t2_max = std::max(t2_max, gradient.segment<3>(dofs.rotation[i]).squaredNorm());
+  }
+  if (dofs.wall_bottom >= 0)
+    wall = std::max(std::abs(gradient[dofs.wall_bottom]), std::abs(gradient[dofs.wall_top]));
+  if (dofs.box_strain >= 0) box = std::abs(gradient[dofs.box_strain]);
+  return relative_to_scales(std::sqrt(f2_max), std::sqrt(t2_max), wall, box, scales);
 }
 
 }  // namespace oedo

@@ -112,7 +112,7 @@ class LbfgsObjective {
     double energy = 0.0;             ///< H at the point (simulation units), +inf if infeasible
     double energy_terms = 0.0;       ///< sum of |term|: the scale of H's round-off
     Eigen::VectorXd gradient;        ///< df/du (empty if infeasible)
-    Residual residual;
+    double relative_residual = 0.0;  ///< Residual::relative of the gradient
     double max_overlap = 0.0;        ///< largest pair or wall overlap at the point
   };
 
@@ -136,6 +136,7 @@ class LbfgsObjective {
   const DofMap& dofs_;
   const Enthalpy& enthalpy_;
   State work_;             ///< reference + S u of the last evaluation (pins and bonds shared in value)
+  bool rotates_;           ///< any rotation dofs: else work_'s orientations stay the reference's
   Eigen::VectorXd scale_;  ///< S, diagonal
   double scale_energy_;    ///< c
   detail::HessianPreconditioner* pre_ = nullptr;

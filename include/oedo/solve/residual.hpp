@@ -21,6 +21,10 @@ ResidualScales residual_scales(const State& state, const Model& model, double pr
 /// gradient: dH over the dofs of `dofs` (forces are its negative).
 Residual measure_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales);
 
+/// measure_residual(...).relative alone, bit for bit: the largest squared norms and one root each,
+/// not a root per sphere and the sums of squares (what L-BFGS reads at every evaluation).
+double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales);
+
 /// The gradient divided component-wise by its dof's scale (torques by a as well): the vector whose
 /// max norm is Residual::relative. Solvers use it for their stop rules.
 Eigen::VectorXd relative_gradient(const Eigen::VectorXd& gradient, const DofMap& dofs,
