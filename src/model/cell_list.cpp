@@ -36,8 +36,14 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
     width[c] = extent / n[c];
   }
   n_cells_ = n[0] * n[1] * n[2];
-  auto cell_of = [&](const Eigen::Vector3d& x) {
-    Eigen::Vector3d w = box.wrap(x);
+  std::vector<Eigen::Vector3d> wrapped(positions.size());
+  double largest = 0.0;  // coordinate or period: what the wrapped positions' rounding scales with
+  for (int c = 0; c < 3; ++c)
+    if (box.periodic(c)) largest = std::max(largest, box.length[c]);
+  auto cell_of = [&](std::size_t i) {
+    const Eigen::Vector3d& x = positions[i];
+    largest = std::max(largest, x.cwiseAbs().maxCoeff());
+    const Eigen::Vector3d w = wrapped[i] = box.wrap(x);
     std::array<int, 3> g{};
     for (int c = 0; c < 3; ++c)
       g[c] = std::clamp(static_cast<int>(std::floor((w[c] - lo[c]) / width[c])), 0, n[c] - 1);
@@ -47,41 +53,65 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
   std::vector<int> cell(positions.size());
   start_.assign(n_cells_ + 1, 0);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    cell[i] = cell_of(positions[i]);
+    cell[i] = cell_of(i);
     ++start_[cell[i] + 1];
   }
   for (int c = 0; c < n_cells_; ++c) start_[c + 1] += start_[c];
   sorted_.resize(positions.size());
+  packed_.resize(positions.size());
   std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t i = 0; i < positions.size(); ++i) sorted_[fill[cell[i]]++] = static_cast<int>(i);
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    packed_[fill[cell[i]]] = wrapped[i];
+    sorted_[fill[cell[i]]++] = static_cast<int>(i);
+  }
+  screened_ = true;
+  for (int c = 0; c < 3; ++c) screened_ = screened_ && (!box.periodic(c) || n[c] >= 3);
+  const double screen = cutoff * (1.0 + 1e-6) + 1e-12 * largest;
+  screen2_ = screen * screen;
+  for (int code = 0; code < 27; ++code)
+    for (int c = 0, m = code; c < 3; ++c, m /= 3) shift_[code][c] = (m % 3 - 1) * (box.periodic(c) ? box.length[c] : 0.0);
 
   // Neighbour lists for the occupied cells only: a dilute sediment has far more cells than spheres.
   neighbours_.clear();
+  neighbour_shift_.clear();
   neighbour_start_.assign(1, 0);
   occupied_.clear();
   for (int cell_index = 0; cell_index < n_cells_; ++cell_index) {
     if (start_[cell_index] == start_[cell_index + 1]) continue;
     occupied_.push_back(cell_index);
     const std::array<int, 3> g{cell_index % n[0], (cell_index / n[0]) % n[1], cell_index / (n[0] * n[1])};
-    std::array<int, 27> list{};
+    std::array<int, 27> list{};  // cell * 32 + the shift's code, to sort by cell
     int count = 0;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           std::array<int, 3> h{g[0] + dx, g[1] + dy, g[2] + dz};
+          std::array<int, 3> across{0, 0, 0};  // -1: the cell lies a period below; +1: above
           bool inside = true;
           for (int c = 0; c < 3; ++c) {
-            if (box.periodic(c))
-              h[c] = (h[c] % n[c] + n[c]) % n[c];
-            else if (h[c] < 0 || h[c] >= n[c])
+            if (h[c] >= 0 && h[c] < n[c]) continue;
+            if (!box.periodic(c)) {
               inside = false;
+            } else if (h[c] < 0) {
+              h[c] += n[c];
+              across[c] = -1;
+            } else {
+              h[c] -= n[c];
+              across[c] = 1;
+            }
           }
-          if (inside) list[count++] = (h[2] * n[1] + h[1]) * n[0] + h[0];
+          const int code = (across[0] + 1) + 3 * (across[1] + 1) + 9 * (across[2] + 1);
+          if (inside) list[count++] = ((h[2] * n[1] + h[1]) * n[0] + h[0]) * 32 + code;
         }
-    // Few cells along a periodic axis make offsets alias one cell: keep each once.
+    // Few cells along a periodic axis make offsets alias one cell: keep each once (and screen none).
     std::sort(list.begin(), list.begin() + count);
-    const int distinct = static_cast<int>(std::unique(list.begin(), list.begin() + count) - list.begin());
-    neighbours_.insert(neighbours_.end(), list.begin(), list.begin() + distinct);
+    const int distinct = static_cast<int>(
+        std::unique(list.begin(), list.begin() + count, [](int p, int q) { return p / 32 == q / 32; }) -
+        list.begin());
+    for (int k = 0; k < distinct; ++k) {
+      neighbours_.push_back(list[k] / 32);
+      neighbour_shift_.push_back(static_cast<std::int8_t>(list[k] % 32));
+    }
     neighbour_start_.push_back(static_cast<int>(neighbours_.size()));
   }
 }

@@ -2,6 +2,8 @@
 // Neighbour search by cell lists: all sphere pairs closer than a cutoff in O(N) time.
 // Periodic axes wrap; the non-periodic z axis spans the extent of the positions.
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "oedo/model/box.hpp"
@@ -24,9 +26,14 @@ class CellList {
       for (int k = neighbour_start_[o]; k < neighbour_start_[o + 1]; ++k) {
         const int nb = neighbours_[k];
         if (nb < c) continue;
+        const Eigen::Vector3d& shift = shift_[neighbour_shift_[k]];
         for (int a = start_[c]; a < start_[c + 1]; ++a) {
           const int i = sorted_[a];
+          const Eigen::Vector3d wi = packed_[a] - shift;
           for (int b = (nb == c ? a + 1 : start_[nb]); b < start_[nb + 1]; ++b) {
+            // The screen: most pairs of neighbouring cells are out of reach, and the wrapped
+            // positions tell without a rounding per pair; the pairs it keeps are tested exactly.
+            if (screened_ && (packed_[b] - wi).squaredNorm() >= screen2_) continue;
             int u = i, v = sorted_[b];
             Eigen::Vector3d d = image((*positions_)[v] - (*positions_)[u]);
             if (d.squaredNorm() >= cut2) continue;
@@ -56,6 +63,15 @@ class CellList {
   /// ... neighbour_start_[o + 1]). Flat, and only for occupied cells: it is rebuilt at every evaluation.
   std::vector<int> neighbours_;
   std::vector<int> neighbour_start_;
+  /// Per neighbour entry, the period it lies across (an index into shift_): a sphere of that cell
+  /// sits at its wrapped position plus the shift, seen from the o-th cell.
+  std::vector<std::int8_t> neighbour_shift_;
+  std::array<Eigen::Vector3d, 27> shift_;
+  std::vector<Eigen::Vector3d> packed_;  ///< wrapped positions, in the order of sorted_
+  /// Whether the screen is sound: with three or more cells along every periodic axis each
+  /// neighbour cell is one image. Its radius squared covers the rounding of the wrapped positions.
+  bool screened_ = false;
+  double screen2_ = 0.0;
 };
 
 }  // namespace oedo
