@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
 
 #include "oedo/model/cell_list.hpp"
 
@@ -40,11 +38,7 @@ void ContactList::rebuild(const State& state) {
   pairs_.clear();
   for (const auto& [i, j] : cells.sorted_pairs()) {
     const Eigen::Vector3d n = image.image_of(state.position[j] - state.position[i]);
-    if (!(n.cwiseAbs().maxCoeff() <= INT16_MAX))
-      throw std::runtime_error("contact list: spheres " + std::to_string(i) + " and " + std::to_string(j) +
-                               " lie more than 32767 periods apart");
-    pairs_.push_back({i, j, {static_cast<std::int16_t>(n.x()), static_cast<std::int16_t>(n.y()),
-                             static_cast<std::int16_t>(n.z())}});
+    pairs_.push_back({i, j, {n.x(), n.y(), n.z()}});
   }
   reference_ = state.position;
   reference_box_ = state.box;

@@ -5,7 +5,6 @@
 // the reference (the box strain scales positions affinely) and u_max the largest sphere displacement
 // beyond that affine motion. A cell list per evaluation cost more than the contacts themselves.
 #include <array>
-#include <cstdint>
 #include <vector>
 
 #include "oedo/model/state.hpp"
@@ -15,10 +14,11 @@ namespace oedo {
 /// A candidate pair (i < j) and the periodic image of j it was found at: x_j - x_i + L n is the
 /// pair's separation (MinimumImage::shifted). While the list covers a state, n stays the nearest
 /// image of every pair that can touch, so an evaluation adds L n where it would round: the same
-/// bits, and the rounding had been 60 % of the candidate loop on frictionless spheres.
+/// bits, and the rounding had been 60 % of the candidate loop on frictionless spheres. n is kept
+/// in doubles: as int16 its conversions cost 10 % of a frictionless evaluation (bench_kernels).
 struct CandidatePair {
   int i, j;
-  std::array<std::int16_t, 3> image;
+  std::array<double, 3> image;
 
   Eigen::Vector3d separation(const MinimumImage& box, const Eigen::Vector3d* x) const {
     return box.shifted(x[j] - x[i], image[0], image[1], image[2]);
