@@ -110,10 +110,12 @@ State LbfgsObjective::state_at(const Eigen::VectorXd& u) const {
   return s;
 }
 
-LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
+LbfgsObjective::Point LbfgsObjective::evaluate(Eigen::Ref<const Eigen::VectorXd> u) {
   Point p;
   p.energy = std::numeric_limits<double>::infinity();
-  const Eigen::VectorXd step = scale_.cwiseProduct(pre_ ? pre_->to_v(u) : u);
+  // Not one product of a ternary: that copied u whenever there is no preconditioner.
+  const Eigen::VectorXd step =
+      pre_ ? scale_.cwiseProduct(pre_->to_v(u)).eval() : scale_.cwiseProduct(u).eval();
   // Only the kinematics change between evaluations: copying them (not the pins, not the bonds)
   // keeps an evaluation O(N).
   work_.position = reference_.position;
@@ -143,7 +145,8 @@ LbfgsObjective::Point LbfgsObjective::evaluate(const Eigen::VectorXd& u) {
   }
   for (int r : dofs_.rotation)
     if (r >= 0) g.segment<3>(r) = (left_jacobian(step.segment<3>(r)).transpose() * g.segment<3>(r)).eval();
-  p.gradient = scale_energy_ * scale_.cwiseProduct(g);
+  g = scale_energy_ * scale_.cwiseProduct(g);  // coefficient-wise: in place, no temporary
+  p.gradient = std::move(g);
   if (pre_) p.gradient = pre_->gradient_to_u(p.gradient);
   return p;
 }

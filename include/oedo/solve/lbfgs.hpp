@@ -119,7 +119,7 @@ class LbfgsObjective {
   /// H and its derivatives at ref + S u. Outside the domain (past the hard limit, a periodic box
   /// too small for the neighbour search, or a box strain beyond +-1 from the reference, which a
   /// run's extrapolating line search would otherwise push to absurd boxes) the point is infeasible.
-  Point evaluate(const Eigen::VectorXd& u);
+  Point evaluate(Eigen::Ref<const Eigen::VectorXd> u);  // a Ref: NLopt's and LBFGSpp's buffers, uncopied
   /// c (H(ref + S u) - h0): the objective for a given energy.
   double value(double energy, double h0) const { return scale_energy_ * (energy - h0); }
   State state_at(const Eigen::VectorXd& u) const;
