@@ -20,11 +20,18 @@ bool ContactList::covers(const State& state) const {
     if (state.box.periodic(c)) stretch[c] = state.box.length[c] / reference_box_.length[c];
   // The displacements as they are, with no periodic image: the pairs' images were fixed at the
   // search, so a sphere moved by a period (positions are never wrapped, but a state could come
-  // wrapped) must force a new one. One square root at the end: sqrt is monotonic.
-  double u2_max = 0.0;
-  for (std::size_t i = 0; i < reference_.size(); ++i)
-    u2_max = std::max(u2_max, (state.position[i] - stretch.cwiseProduct(reference_[i])).squaredNorm());
-  return stretch.minCoeff() * (contact_ + built_skin_) - 2.0 * std::sqrt(u2_max) >= contact_;
+  // wrapped) must force a new one. A pair's separation changed by at most |u_i| + |u_j| beyond the
+  // affine stretch, so the two largest displacements bound it (twice the largest would refuse the
+  // list whenever one sphere, a rattler say, moves alone). Roots at the end: sqrt is monotonic.
+  double first = 0.0, second = 0.0;  // the two largest |u|^2, of different spheres
+  for (std::size_t i = 0; i < reference_.size(); ++i) {
+    const double u2 = (state.position[i] - stretch.cwiseProduct(reference_[i])).squaredNorm();
+    if (u2 > second) {
+      second = std::min(u2, first);
+      first = std::max(u2, first);
+    }
+  }
+  return stretch.minCoeff() * (contact_ + built_skin_) - (std::sqrt(first) + std::sqrt(second)) >= contact_;
 }
 
 void ContactList::rebuild(const State& state) {

@@ -113,18 +113,29 @@ State LbfgsObjective::state_at(const Eigen::VectorXd& u) const {
 LbfgsObjective::Point LbfgsObjective::evaluate(Eigen::Ref<const Eigen::VectorXd> u) {
   Point p;
   p.energy = std::numeric_limits<double>::infinity();
-  // Not one product of a ternary: that copied u whenever there is no preconditioner.
-  const Eigen::VectorXd step =
-      pre_ ? scale_.cwiseProduct(pre_->to_v(u)).eval() : scale_.cwiseProduct(u).eval();
   // Only the kinematics change between evaluations: copying them (not the pins, not the bonds)
   // keeps an evaluation O(N).
-  work_.position = reference_.position;
-  if (rotates_) work_.orientation = reference_.orientation;  // else never changed: apply_step turns none
   work_.walls = reference_.walls;
   work_.box = reference_.box;
+  Eigen::VectorXd step;  // S u; only the box strain's and the rotations' chain rules read it again
+  if (!rotates_ && dofs_.box_strain < 0 && !pre_) {
+    // Translations (and walls) alone: x_ref + S u in one pass, apply_step's sums without the step
+    // vector and the copy of the positions (three passes over 3N doubles at every evaluation).
+    for (std::size_t i = 0; i < dofs_.translation.size(); ++i) {
+      const int t = dofs_.translation[i];
+      work_.position[i] = reference_.position[i] + scale_.segment<3>(t).cwiseProduct(u.segment<3>(t));
+    }
+    if (dofs_.wall_bottom >= 0) work_.walls.bottom += scale_[dofs_.wall_bottom] * u[dofs_.wall_bottom];
+    if (dofs_.wall_top >= 0) work_.walls.top += scale_[dofs_.wall_top] * u[dofs_.wall_top];
+  } else {
+    // Not one product of a ternary: that copied u whenever there is no preconditioner.
+    step = pre_ ? scale_.cwiseProduct(pre_->to_v(u)).eval() : scale_.cwiseProduct(u).eval();
+    work_.position = reference_.position;
+    if (rotates_) work_.orientation = reference_.orientation;  // else never changed: apply_step turns none
+    if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
+    apply_step(work_, dofs_, step);
+  }
   const Model& m = enthalpy_.model();
-  if (dofs_.box_strain >= 0 && !(std::abs(step[dofs_.box_strain]) <= 1.0)) return p;
-  apply_step(work_, dofs_, step);
   Evaluation ev = enthalpy_.evaluate(work_, dofs_, Need::gradient);
   if (!ev.feasible || !std::isfinite(ev.energy.total())) return p;
   p.feasible = true;

@@ -78,7 +78,7 @@ LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory) {
   // later steps are invariant under a uniform scale (a power of two scales it exactly). Without,
   // every run on the peer problem (N = 4000, phi = 0.645) ended in a failed line search: 31 runs,
   // 683 evaluations, the relative residual still 1.5.
-  Eigen::VectorXd g0(n), u(n), gu(n);
+  Eigen::VectorXd g0(n), u(n);
   const double f0 = run.evaluate(static_cast<unsigned>(n), Eigen::VectorXd::Zero(n).eval().data(), g0.data());
   if (run.stop_requested) return {"stop"};
   const double norm = g0.norm();
@@ -91,9 +91,9 @@ LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory) {
       return f0;
     }
     u = alpha * w;
-    const double value = run.evaluate(static_cast<unsigned>(n), u.data(), gu.data());
+    const double value = run.evaluate(static_cast<unsigned>(n), u.data(), g.data());  // g has n entries
     if (run.stop_requested) throw StopRequested{};
-    g = alpha * gu;
+    g *= alpha;  // in place: the same products as through a buffer of our own
     return value;
   };
   LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(param);

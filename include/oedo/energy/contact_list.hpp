@@ -1,9 +1,9 @@
 #pragma once
 // Candidate core contacts kept across the evaluations of one minimization (a Verlet list): every
 // pair within 2a + skin of a reference configuration. It stays valid while no other pair can have
-// come within 2a: while s_min (2a + skin) - 2 u_max >= 2a, with s_min the smallest box stretch since
-// the reference (the box strain scales positions affinely) and u_max the largest sphere displacement
-// beyond that affine motion. A cell list per evaluation cost more than the contacts themselves.
+// come within 2a: while s_min (2a + skin) - (u_1 + u_2) >= 2a, with s_min the smallest box stretch
+// since the reference (the box strain scales positions affinely) and u_1, u_2 the two largest sphere
+// displacements beyond that affine motion. A cell list per evaluation cost more than the contacts themselves.
 #include <array>
 #include <vector>
 
