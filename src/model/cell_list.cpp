@@ -40,10 +40,7 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
   double largest = 0.0;  // coordinate or period: what the wrapped positions' rounding scales with
   for (int c = 0; c < 3; ++c)
     if (box.periodic(c)) largest = std::max(largest, box.length[c]);
-  auto cell_of = [&](std::size_t i) {
-    const Eigen::Vector3d& x = positions[i];
-    largest = std::max(largest, x.cwiseAbs().maxCoeff());
-    const Eigen::Vector3d w = wrapped[i] = box.wrap(x);
+  auto cell_of = [&](const Eigen::Vector3d& w) {
     std::array<int, 3> g{};
     for (int c = 0; c < 3; ++c)
       g[c] = std::clamp(static_cast<int>(std::floor((w[c] - lo[c]) / width[c])), 0, n[c] - 1);
@@ -53,7 +50,9 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
   std::vector<int> cell(positions.size());
   start_.assign(n_cells_ + 1, 0);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    cell[i] = cell_of(i);
+    wrapped[i] = box.wrap(positions[i]);
+    largest = std::max(largest, positions[i].cwiseAbs().maxCoeff());
+    cell[i] = cell_of(wrapped[i]);
     ++start_[cell[i] + 1];
   }
   for (int c = 0; c < n_cells_; ++c) start_[c + 1] += start_[c];

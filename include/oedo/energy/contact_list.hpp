@@ -20,8 +20,8 @@ struct CandidatePair {
   int i, j;
   std::array<double, 3> image;
 
-  Eigen::Vector3d separation(const MinimumImage& box, const Eigen::Vector3d* x) const {
-    return box.shifted(x[j] - x[i], image[0], image[1], image[2]);
+  Eigen::Vector3d separation(const MinimumImage& periods, const Eigen::Vector3d* x) const {
+    return periods.shifted(x[j] - x[i], image[0], image[1], image[2]);
   }
 };
 

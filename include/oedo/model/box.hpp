@@ -47,9 +47,8 @@ class MinimumImage {
   explicit MinimumImage(const PeriodicBox& box) {
     for (int c = 0; c < 3; ++c) {
       periodic_[c] = box.periodic(c);
-      length_[c] = box.length[c];
+      length_[c] = periodic_[c] ? box.length[c] : 0.0;  // 0: shifted() adds nothing along the axis
       inverse_[c] = periodic_[c] ? 1.0 / box.length[c] : 0.0;
-      shift_[c] = periodic_[c] ? box.length[c] : 0.0;
     }
   }
   /// Component by component in registers: a loop over d's entries kept d in memory, and reading
@@ -69,7 +68,7 @@ class MinimumImage {
   /// d + L n for a known image n: operator()'s arithmetic without its rounding, so equal to it bit
   /// for bit wherever n = image_of(d) (up to the sign of an exactly zero component).
   Eigen::Vector3d shifted(const Eigen::Vector3d& d, double nx, double ny, double nz) const {
-    return Eigen::Vector3d(d.x() + shift_[0] * nx, d.y() + shift_[1] * ny, d.z() + shift_[2] * nz);
+    return Eigen::Vector3d(d.x() + length_[0] * nx, d.y() + length_[1] * ny, d.z() + length_[2] * nz);
   }
 
  private:
@@ -84,7 +83,7 @@ class MinimumImage {
     return std::copysign((x + shift) - shift, x);
   }
   std::array<bool, 3> periodic_{};
-  std::array<double, 3> length_{}, inverse_{}, shift_{};
+  std::array<double, 3> length_{}, inverse_{};
 };
 
 }  // namespace oedo

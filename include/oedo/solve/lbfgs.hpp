@@ -39,7 +39,8 @@ struct LbfgsOptions {
   /// stopped by us to rescale or to refresh the preconditioner do not count.
   int max_restarts = 30;
   /// Consecutive runs that do not lower the enthalpy at all, or that stop on LbfgsRun's rule for
-  /// runs gone stale (kStaleEvaluations), after which the solve is reported stalled. Each such run is retried with first trial steps 100 times shorter.
+  /// runs gone stale (kStaleEvaluations), after which the solve is reported stalled. Each such run
+  /// is retried with first trial steps 100 times shorter.
   int stall_runs = 3;
   /// Near the round-off floor of the enthalpy (|dH| below ~1e-9 of its terms), the energy
   /// difference from the lowest point so far is taken from the trapezoidal rule on gradients,
