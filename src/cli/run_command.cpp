@@ -141,6 +141,7 @@ void run(const RunOptions& opt) {
                 scene.solver.kind == SolverKind::newton  ? "newton"
                 : scene.solver.kind != SolverKind::lbfgs ? "explicit"
                 : scene.solver.lbfgs_library == LbfgsLibrary::nlopt ? "lbfgs (NLopt)"
+                : scene.solver.lbfgs_library == LbfgsLibrary::oedo  ? "lbfgs (oedo)"
                                                                     : "lbfgs (LBFGSpp)",
                 path.c_str(), first_step > 0 ? fmt::format(" (resumed at step {})", first_step).c_str() : "");
     print_header();

@@ -329,8 +329,9 @@ std::vector<Parameter> make_registry() {
       "solver.lbfgs_memory", [](auto& s) -> auto& { return s.solver.lbfgs_memory; }, "1",
       "lbfgs (and Newton's L-BFGS approach): correction pairs kept", closed(1, 1000)));
   r.push_back(choice(
-      "solver.lbfgs_library", [](auto& s) -> auto& { return s.solver.lbfgs_library; }, {"lbfgspp", "nlopt"},
-      "lbfgs: the library that drives it, LBFGSpp or NLopt (Luksan's PLIS)"));
+      "solver.lbfgs_library", [](auto& s) -> auto& { return s.solver.lbfgs_library; }, {"lbfgspp", "nlopt", "oedo"},
+      "lbfgs: the library that drives it, LBFGSpp, NLopt (Luksan's PLIS) or oedo (LBFGSpp's algorithm on fused "
+      "vector passes)"));
   r.push_back(number(
       "solver.lbfgs_precondition_every", [](auto& s) -> auto& { return s.solver.lbfgs_precondition_every; }, "1",
       "lbfgs: 0 = no preconditioner; n = L-BFGS preconditioned by the Hessian of a run's start, refactorized "
@@ -367,7 +368,7 @@ std::vector<Parameter> make_registry() {
       closed(0, 1e9)));
   r.push_back(choice(
       "solver.lbfgs_approach_library", [](auto& s) -> auto& { return s.solver.lbfgs_approach_library; },
-      {"lbfgspp", "nlopt"}, "newton: the library that drives the L-BFGS approach (as solver.lbfgs_library)"));
+      {"lbfgspp", "nlopt", "oedo"}, "newton: the library that drives the L-BFGS approach (as solver.lbfgs_library)"));
   r.push_back(flag(
       "solver.lbfgs_approach_after_bond_pass", [](auto& s) -> auto& { return s.solver.lbfgs_approach_after_bond_pass; },
       "newton: the L-BFGS approach also in a pressure's later passes, which start from an equilibrium plus the "

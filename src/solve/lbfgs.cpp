@@ -54,7 +54,14 @@ constexpr double kRescaleRatio = 100.0;
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-const char* library_name(LbfgsLibrary library) { return library == LbfgsLibrary::nlopt ? "NLopt" : "LBFGSpp"; }
+const char* library_name(LbfgsLibrary library) {
+  switch (library) {
+    case LbfgsLibrary::nlopt: return "NLopt";
+    case LbfgsLibrary::oedo: return "oedo L-BFGS";
+    case LbfgsLibrary::lbfgspp: break;
+  }
+  return "LBFGSpp";
+}
 
 std::string sci(double v) {
   std::ostringstream o;
@@ -262,9 +269,10 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
     if (preconditioner && preconditioner->ok()) run.refresh_after = options.precondition_every;
     if (stiffest > kRescaleRatio * run.short_of_barrier) run.rescale_below = stiffest / kRescaleRatio;
     run.max_evaluations = run_budget;
-    const detail::LbfgsRunEnd end = options.library == LbfgsLibrary::nlopt
-                                        ? detail::run_with_nlopt(run, dofs.size, options.memory)
-                                        : detail::run_with_lbfgspp(run, dofs.size, options.memory);
+    const detail::LbfgsRunEnd end =
+        options.library == LbfgsLibrary::nlopt  ? detail::run_with_nlopt(run, dofs.size, options.memory)
+        : options.library == LbfgsLibrary::oedo ? detail::run_fused(run, dofs.size, options.memory)
+                                                : detail::run_with_lbfgspp(run, dofs.size, options.memory);
     ++runs;
     summary.evaluations += run.evaluations;
     summary.iterations += std::max(0, run.lowered - 1);

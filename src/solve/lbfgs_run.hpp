@@ -71,5 +71,8 @@ LbfgsRunEnd run_with_nlopt(LbfgsRun& run, int n, int memory);
 /// LBFGSpp's L-BFGS with `memory` correction pairs and its backtracking line search to the Wolfe
 /// conditions.
 LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory);
+/// LBFGSpp's algorithm as run_with_lbfgspp runs it, on oedo's own fused vector passes
+/// (lbfgs_fused.cpp).
+LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory);
 
 }  // namespace oedo::detail

@@ -75,11 +75,13 @@ class EachLibrary : public ::testing::TestWithParam<LbfgsLibrary> {
   }
 };
 std::string library_name(const ::testing::TestParamInfo<LbfgsLibrary>& info) {
-  return info.param == LbfgsLibrary::nlopt ? "NLopt" : "LBFGSpp";
+  return info.param == LbfgsLibrary::nlopt ? "NLopt" : info.param == LbfgsLibrary::oedo ? "oedo" : "LBFGSpp";
 }
-#define OEDO_EACH_LIBRARY(Suite)      \
-  class Suite : public EachLibrary {}; \
-  INSTANTIATE_TEST_SUITE_P(, Suite, ::testing::Values(LbfgsLibrary::lbfgspp, LbfgsLibrary::nlopt), library_name)
+#define OEDO_EACH_LIBRARY(Suite)                                                                           \
+  class Suite : public EachLibrary {};                                                                     \
+  INSTANTIATE_TEST_SUITE_P(, Suite,                                                                        \
+                           ::testing::Values(LbfgsLibrary::lbfgspp, LbfgsLibrary::nlopt, LbfgsLibrary::oedo), \
+                           library_name)
 OEDO_EACH_LIBRARY(LbfgsConverges);
 OEDO_EACH_LIBRARY(LbfgsPreconditioned);
 OEDO_EACH_LIBRARY(LbfgsLimits);
@@ -210,7 +212,10 @@ TEST_P(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
       EXPECT_LT(r.evaluations, 10000) << what << ": " << r.message;
       EXPECT_GT(r.residual.relative, options.tolerance) << what;
       EXPECT_LT(r.residual.relative, 1e-3 * start) << what;
-      EXPECT_NE(r.message.find(GetParam() == LbfgsLibrary::nlopt ? "NLopt run" : "LBFGSpp run"), std::string::npos)
+      EXPECT_NE(r.message.find(GetParam() == LbfgsLibrary::nlopt  ? "NLopt run"
+                               : GetParam() == LbfgsLibrary::oedo ? "oedo L-BFGS run"
+                                                                  : "LBFGSpp run"),
+                std::string::npos)
           << r.message;
       EXPECT_DOUBLE_EQ(residual_of(s, m, m.P_o).relative, r.residual.relative) << what;
     }

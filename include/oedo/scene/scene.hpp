@@ -14,7 +14,7 @@ enum class BoxMode { fixed, iso, z };
 enum class PressureProtocol { geometric, linear };
 enum class SolverKind { explicit_stepper, lbfgs, newton };
 /// The library that drives L-BFGS (solver.lbfgs_library).
-enum class LbfgsLibrary { lbfgspp, nlopt };
+enum class LbfgsLibrary { lbfgspp, nlopt, oedo };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {
@@ -77,7 +77,7 @@ struct Scene {
     int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
     int lbfgs_memory = 10;         ///< L-BFGS correction pairs
-    LbfgsLibrary lbfgs_library = LbfgsLibrary::lbfgspp;  ///< lbfgs: the library that drives it
+    LbfgsLibrary lbfgs_library = LbfgsLibrary::oedo;  ///< lbfgs: the library that drives it
     /// lbfgs: 0 = diagonal scaling only; n > 0 = preconditioned by the Hessian of each run's start,
     /// refactorized every n iterations (LbfgsOptions::precondition_every). Off by default: on dense
     /// packings a factorization costs many evaluations (bench/README.md).

@@ -30,9 +30,10 @@ struct LbfgsOptions {
   /// Correction pairs kept by L-BFGS (NLopt's own default, were it not set, grows as 1.3e6 / n and
   /// would allocate and use tens of thousands of pairs on small systems).
   int memory = 10;
-  /// The library that drives each run. On 4000 frictionless spheres LBFGSpp's own work was about
-  /// 20 % of an L-BFGS run, NLopt's scalar loops 44 % (bench/README.md, session 22).
-  LbfgsLibrary library = LbfgsLibrary::lbfgspp;
+  /// What drives each run. On 4000 frictionless spheres near jamming LBFGSpp's own work was 31 %
+  /// of an L-BFGS run (session 24), NLopt's scalar loops 44 % (session 22); oedo's own driver, the
+  /// same algorithm as LBFGSpp's, costs 15 % less per evaluation there (bench/README.md, session 24).
+  LbfgsLibrary library = LbfgsLibrary::oedo;
   /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
   /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient
   /// test) while the residual is still above tolerance. Exhausting them ends the solve as stalled. Runs

@@ -1,0 +1,82 @@
+// oedo's own L-BFGS driver (src/solve/lbfgs_fused.cpp) claims LBFGSpp's algorithm: from the same
+// start and budget it must take the same line-search decisions (evaluation and iteration counts)
+// to the same points, up to rounding, with rotations, walls and a ring of pairs that wraps.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+
+#include "oedo/solve/lbfgs.hpp"
+#include "support/random_cluster.hpp"
+
+namespace oedo {
+namespace {
+
+Model model_for(LoadingModel loading) {
+  Scene scene;
+  scene.loading.model = loading;
+  scene.loading.box = BoxMode::fixed;
+  return Model::from_scene(scene);
+}
+
+struct Stopped {
+  State state;
+  MinimizeSummary summary;
+};
+
+Stopped minimize_for(State s, const Model& m, LbfgsLibrary library, int memory, int evaluations) {
+  LbfgsOptions options;
+  options.library = library;
+  options.memory = memory;
+  options.max_evaluations = evaluations;
+  options.tolerance = 1e-15;  // the budget ends both runs, mid-path
+  const DofMap dofs = DofMap::build(s, m);
+  const MinimizeSummary r = minimize_lbfgs(s, dofs, Enthalpy(m, m.P_o), options);
+  return {s, r};
+}
+
+double largest_difference(const State& a, const State& b) {
+  double d = 0.0;
+  for (int i = 0; i < a.size(); ++i) {
+    d = std::max(d, (a.position[i] - b.position[i]).cwiseAbs().maxCoeff());
+    if (!a.orientation.empty()) d = std::max(d, a.orientation[i].angularDistance(b.orientation[i]));
+  }
+  if (a.has_walls) d = std::max({d, std::abs(a.walls.top - b.walls.top), std::abs(a.walls.bottom - b.walls.bottom)});
+  return d;
+}
+
+// The two differ in rounding alone (LBFGSpp runs in u / |g(0)|, divides by theta where oedo multiplies
+// by its inverse, sums dot products in another order), and on these clusters such differences grow
+// about twofold per iteration: 1e-16 after a few iterations, 1e-13 after 20 evaluations, 1e-9 after 40
+// (measured on piston and bulk seeds 1 and 3, memory 2). So the runs are compared after 20.
+constexpr int kEvaluations = 20;
+
+TEST(OedoLbfgs, TakesLbfgsppsStepsToTheSamePointsUpToRounding) {
+  int compared = 0;
+  for (LoadingModel loading : {LoadingModel::piston, LoadingModel::bulk})
+    for (int memory : {2, 5})
+      for (std::uint64_t seed : {1u, 2u, 3u}) {
+        const Model m = model_for(loading);
+        const State start = testing::random_cluster(seed, m, 8);
+        const std::string what = std::string(loading == LoadingModel::piston ? "piston" : "bulk") + " memory " +
+                                 std::to_string(memory) + " seed " + std::to_string(seed);
+        const Stopped ours = minimize_for(start, m, LbfgsLibrary::oedo, memory, kEvaluations);
+        const Stopped theirs = minimize_for(start, m, LbfgsLibrary::lbfgspp, memory, kEvaluations);
+        ASSERT_EQ(ours.summary.termination, Termination::max_iterations) << what << ": " << ours.summary.message;
+        ASSERT_EQ(theirs.summary.termination, Termination::max_iterations) << what << ": " << theirs.summary.message;
+        EXPECT_EQ(ours.summary.evaluations, theirs.summary.evaluations) << what;
+        EXPECT_EQ(ours.summary.iterations, theirs.summary.iterations) << what;
+        // A wrong recursion moves the spheres by a sizeable part of how far both runs went.
+        const double moved = largest_difference(theirs.state, start);
+        EXPECT_GT(moved, 1e-2) << what;
+        EXPECT_LT(largest_difference(ours.state, theirs.state), 1e-9 * moved) << what;
+        EXPECT_NEAR(ours.summary.enthalpy, theirs.summary.enthalpy, 1e-12 * std::abs(theirs.summary.enthalpy))
+            << what;
+        ++compared;
+      }
+  EXPECT_EQ(compared, 12);
+}
+
+}  // namespace
+}  // namespace oedo
