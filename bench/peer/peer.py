@@ -68,6 +68,10 @@ OEDO_KINDS = {
     # Five correction pairs instead of ten: oedo's counterpart of LAMMPS's second timestep. Over ten
     # starts at N = 4000 the faster at both densities (session 21, then with NLopt).
     "lbfgs-m5": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5"},
+    # On LBFGSpp, the default library of sessions 22-23 (oedo's own driver, the same algorithm, since
+    # session 24).
+    "lbfgs-lbfgspp": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp"},
+    "lbfgs-lbfgspp-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp", "solver.lbfgs_memory": "5"},
     # L-BFGS driven by NLopt, the default before session 22 (LBFGSpp since).
     "lbfgs-nlopt": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt"},
     "lbfgs-nlopt-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt", "solver.lbfgs_memory": "5"},

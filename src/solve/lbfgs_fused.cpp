@@ -3,15 +3,15 @@
 // backtracking line search to the Wolfe conditions with the same constants, trial steps and
 // failures), with fewer and cheaper passes over the n-vectors.
 //
-// Why not LBFGSpp itself: on 4000 frictionless spheres near jamming (bench/peer) an evaluation
-// costs about 0.1 ms, and LBFGSpp's separate dot, axpy, copy and scaling passes over 12000-vectors
+// Why not LBFGSpp itself: on 4000 frictionless spheres near jamming (bench/peer) an iteration
+// costs about 0.25 ms, and LBFGSpp's separate dot, axpy, copy and scaling passes over 12000-vectors
 // took 31 % of a run (perf, session 24: apply_Hv 12 %, its dot products 8 %, the solver loop 9 %,
 // add_correction 3 %). Here the recursion runs on dot products alone (PairRing::direction), as in
 // L-BFGS-B's compact form and VL-BFGS: per iteration one pass forms the new pair, the curvature
 // test's g'd and W'g (W the 2m stored vectors), and one more forms the direction W v - gamma g, its
-// first trial point and g'd. That is 2m + 3 dot products and 2m axpys of n-vectors, without the
-// copies (a first version fused the two-loop's passes pairwise, and gained 5 % per evaluation
-// where this gains 15 %; bench/README.md).
+// first trial point and g'd. That is 2m + 4 dot products and 2m axpys of n-vectors, without the
+// copies. An evaluation there costs 1.15x less than on LBFGSpp; a first version that fused the
+// two-loop's passes pairwise gained 1.05x (bench/README.md, session 24).
 //
 // It works in the LbfgsObjective's u directly: the first trial is the unit steepest-descent step
 // in u, which is LBFGSpp's first trial (a unit length along -g) in run_with_lbfgspp's w = u / |g(0)|,

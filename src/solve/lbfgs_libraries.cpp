@@ -1,4 +1,5 @@
-// The two libraries that can drive an L-BFGS run (lbfgs_run.hpp). Both minimize the same
+// The two libraries that can drive an L-BFGS run (lbfgs_run.hpp; oedo's own driver is
+// lbfgs_fused.cpp). Both minimize the same
 // LbfgsRun::evaluate from u = 0 and end when it requests a stop; neither gets a tolerance of its
 // own, so that the stop that counts is ours.
 #include <LBFGS.h>

@@ -1,4 +1,4 @@
-// L-BFGS, driven by each library (LBFGSpp, NLopt), on small random configurations of every loading
+// L-BFGS, driven by each library (oedo's own, LBFGSpp, NLopt), on small random configurations of every loading
 // model: it must reach the relative residual it is asked for and say converged, never claim a
 // convergence it did not reach (budget, stall), and never hand back a state past the core's hard
 // limit.

@@ -1,6 +1,6 @@
 #pragma once
-// L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through LBFGSpp
-// or NLopt (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state;
+// L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through oedo's
+// own driver (LBFGSpp's algorithm), LBFGSpp or NLopt (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state;
 // any other stop is reported as max_iterations, stalled (naming the library's last code) or
 // failure. The state handed back is always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
@@ -32,7 +32,7 @@ struct LbfgsOptions {
   int memory = 10;
   /// What drives each run. On 4000 frictionless spheres near jamming LBFGSpp's own work was 31 %
   /// of an L-BFGS run (session 24), NLopt's scalar loops 44 % (session 22); oedo's own driver, the
-  /// same algorithm as LBFGSpp's, costs 15 % less per evaluation there (bench/README.md, session 24).
+  /// same algorithm as LBFGSpp's, makes an evaluation there 1.15x cheaper (bench/README.md, session 24).
   LbfgsLibrary library = LbfgsLibrary::oedo;
   /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
   /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient
