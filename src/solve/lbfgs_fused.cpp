@@ -10,7 +10,7 @@
 // L-BFGS-B's compact form and VL-BFGS: per iteration one pass forms the new pair, the curvature
 // test's g'd and W'g (W the 2m stored vectors), and one more forms the direction W v - gamma g, its
 // first trial point and g'd. That is 2m + 4 dot products and 2m axpys of n-vectors, without the
-// copies. An evaluation there costs 1.15x less than on LBFGSpp; a first version that fused the
+// copies. An evaluation there costs 1.12x less than on LBFGSpp; a first version that fused the
 // two-loop's passes pairwise gained 1.05x (bench/README.md, session 24).
 //
 // It works in the LbfgsObjective's u directly: the first trial is the unit steepest-descent step

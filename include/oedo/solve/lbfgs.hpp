@@ -32,7 +32,7 @@ struct LbfgsOptions {
   int memory = 10;
   /// What drives each run. On 4000 frictionless spheres near jamming LBFGSpp's own work was 31 %
   /// of an L-BFGS run (session 24), NLopt's scalar loops 44 % (session 22); oedo's own driver, the
-  /// same algorithm as LBFGSpp's, makes an evaluation there 1.15x cheaper (bench/README.md, session 24).
+  /// same algorithm as LBFGSpp's, makes an evaluation there 1.12x cheaper (bench/README.md, session 24).
   LbfgsLibrary library = LbfgsLibrary::oedo;
   /// Runs after the first, each from the lowest-enthalpy state so far with a fresh memory, when
   /// the library stops on its own criteria (line-search failure, NLopt's fixed absolute gradient
