@@ -330,8 +330,8 @@ std::vector<Parameter> make_registry() {
       "lbfgs (and Newton's L-BFGS approach): correction pairs kept", closed(1, 1000)));
   r.push_back(choice(
       "solver.lbfgs_library", [](auto& s) -> auto& { return s.solver.lbfgs_library; }, {"lbfgspp", "nlopt", "oedo"},
-      "lbfgs: the library that drives it, LBFGSpp, NLopt (Luksan's PLIS) or oedo (LBFGSpp's algorithm on fused "
-      "vector passes)"));
+      "lbfgs: what drives it: oedo (its own driver, LBFGSpp's algorithm computed on dot products of the stored "
+      "pairs), LBFGSpp or NLopt (Luksan's PLIS)"));
   r.push_back(number(
       "solver.lbfgs_precondition_every", [](auto& s) -> auto& { return s.solver.lbfgs_precondition_every; }, "1",
       "lbfgs: 0 = no preconditioner; n = L-BFGS preconditioned by the Hessian of a run's start, refactorized "

@@ -1,9 +1,9 @@
 // L-BFGS in runs (lbfgs_run.hpp), each driven by oedo's own driver, LBFGSpp or NLopt
-// (LbfgsOptions::library). The driver only ever sees scaled displacements from a reference state (optionally through the
-// Hessian preconditioner, LbfgsOptions::precondition_every); between runs the reference moves to
-// the best point (rebase), so rotation vectors stay small and each run starts with a fresh memory
-// (and a fresh preconditioner). The stop that counts is ours (the relative residual); the
-// library's own stops restart.
+// (LbfgsOptions::library). The driver only ever sees scaled displacements from a reference state
+// (optionally through the Hessian preconditioner, LbfgsOptions::precondition_every); between runs
+// the reference moves to the best point (rebase), so rotation vectors stay small and each run
+// starts with a fresh memory (and a fresh preconditioner). The stop that counts is ours (the
+// relative residual); the driver's own stops restart.
 #include "oedo/solve/lbfgs.hpp"
 
 #include <fmt/format.h>

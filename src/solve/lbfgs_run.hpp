@@ -1,8 +1,9 @@
 #pragma once
 // One L-BFGS run of minimize_lbfgs (lbfgs.cpp): what the run's objective knows, and what can drive
-// it: two libraries (lbfgs_libraries.cpp) and oedo's own driver (lbfgs_fused.cpp). A run starts at u = 0, the LbfgsObjective's
-// reference, with a fresh memory. It ends on one of our stops (the residual test, the evaluation
-// budget, a rescale or preconditioner refresh, an error) or on one of the library's own.
+// it: two libraries (lbfgs_libraries.cpp) and oedo's own driver (lbfgs_fused.cpp). A run starts at
+// u = 0, the LbfgsObjective's reference, with a fresh memory. It ends on one of our stops (the
+// residual test, the evaluation budget, a rescale or preconditioner refresh, an error) or on one
+// of the driver's own.
 #include <Eigen/Core>
 #include <string>
 

@@ -1,8 +1,9 @@
 #pragma once
 // L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through oedo's
-// own driver (LBFGSpp's algorithm), LBFGSpp or NLopt (NLOPT_LD_LBFGS). Converged means Residual::relative <= tolerance at the returned state;
-// any other stop is reported as max_iterations, stalled (naming the library's last code) or
-// failure. The state handed back is always feasible (no overlap past the hard limit).
+// own driver (LBFGSpp's algorithm), LBFGSpp or NLopt (NLOPT_LD_LBFGS). Converged means
+// Residual::relative <= tolerance at the returned state; any other stop is reported as
+// max_iterations, stalled (naming the driver's last code) or failure. The state handed back is
+// always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
 #include <functional>
 #include <limits>
