@@ -47,9 +47,10 @@ double largest_difference(const State& a, const State& b) {
 }
 
 // The two differ in rounding alone (LBFGSpp runs in u / |g(0)|, divides by theta where oedo multiplies
-// by its inverse, sums dot products in another order), and on these clusters such differences grow
-// about twofold per iteration: 1e-16 after a few iterations, 1e-13 after 20 evaluations, 1e-9 after 40
-// (measured on piston and bulk seeds 1 and 3, memory 2). So the runs are compared after 20.
+// by its inverse, sums dot products in another order and takes some of them as differences), and on
+// these clusters such differences grow fast: the largest over the twelve cases, relative to how far
+// the runs went, is 1e-14 after 10 evaluations, 7e-12 after 20, 3e-11 after 30, 2e-8 after 40
+// (measured with the committed driver). So the runs are compared after 20.
 constexpr int kEvaluations = 20;
 
 TEST(OedoLbfgs, TakesLbfgsppsStepsToTheSamePointsUpToRounding) {
