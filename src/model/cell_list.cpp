@@ -68,7 +68,8 @@ CellList::CellList(const PeriodicBox& box, const std::vector<Eigen::Vector3d>& p
   const double screen = cutoff * (1.0 + 1e-6) + 1e-12 * largest;
   screen2_ = screen * screen;
   for (int code = 0; code < 27; ++code)
-    for (int c = 0, m = code; c < 3; ++c, m /= 3) shift_[code][c] = (m % 3 - 1) * (box.periodic(c) ? box.length[c] : 0.0);
+    for (int c = 0, m = code; c < 3; ++c, m /= 3)
+      shift_[code][c] = (m % 3 - 1) * (box.periodic(c) ? box.length[c] : 0.0);
 
   // Neighbour lists for the occupied cells only: a dilute sediment has far more cells than spheres.
   neighbours_.clear();
