@@ -62,20 +62,28 @@ DEFAULT_LAMMPS = "fire-verlet,fire-verlet-dt0.03,fire-verlet-dt0.06,fire,cg,cg-f
 # relative residual of 1e-6, then Newton to the target (which certifies the minimum): a random
 # start's relative residual is O(1) here, below the default threshold of the approach (100), so it
 # is asked for explicitly, with no budget.
+# L-BFGS stops on the spheres' rms force (solver.residual_norm = rms, since session 25), which at
+# solver.tolerance = 1e-12 / sqrt(N) is LAMMPS's own test, |F|_2 <= 1e-12; Newton has only the
+# largest sphere's force, for which that tolerance guarantees the 2-norm and asks for more.
+RMS = {"solver.residual_norm": "rms"}
 OEDO_KINDS = {
     "newton": {"solver.kind": "newton"},
-    "lbfgs": {"solver.kind": "lbfgs"},
+    "lbfgs": {"solver.kind": "lbfgs", **RMS},
     # Five correction pairs instead of ten: oedo's counterpart of LAMMPS's second timestep. Over ten
     # starts at N = 4000 the faster at both densities (session 21, then with NLopt).
-    "lbfgs-m5": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5"},
+    "lbfgs-m5": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5", **RMS},
+    # The stop of sessions 20-24: the largest sphere's force (max |F_i| <= 1e-12 / sqrt(N)), which
+    # at N = 16000 sits at the round-off of the forces (bench/peer/README.md, session 24).
+    "lbfgs-m5-maxnorm": {"solver.kind": "lbfgs", "solver.lbfgs_memory": "5"},
     # On LBFGSpp, the default library of sessions 22-23 (oedo's own driver, the same algorithm, since
     # session 24).
-    "lbfgs-lbfgspp": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp"},
-    "lbfgs-lbfgspp-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp", "solver.lbfgs_memory": "5"},
+    "lbfgs-lbfgspp": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp", **RMS},
+    "lbfgs-lbfgspp-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "lbfgspp", "solver.lbfgs_memory": "5",
+                         **RMS},
     # L-BFGS driven by NLopt, the default before session 22 (LBFGSpp since).
-    "lbfgs-nlopt": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt"},
-    "lbfgs-nlopt-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt", "solver.lbfgs_memory": "5"},
-    "lbfgs-pre": {"solver.kind": "lbfgs", "solver.lbfgs_precondition_every": "100"},
+    "lbfgs-nlopt": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt", **RMS},
+    "lbfgs-nlopt-m5": {"solver.kind": "lbfgs", "solver.lbfgs_library": "nlopt", "solver.lbfgs_memory": "5", **RMS},
+    "lbfgs-pre": {"solver.kind": "lbfgs", "solver.lbfgs_precondition_every": "100", **RMS},
     "lbfgs-newton": {"solver.kind": "newton", "solver.lbfgs_approach": "1e-6", "solver.lbfgs_approach_from": "0",
                      "solver.lbfgs_approach_budget": "1e6", "solver.lbfgs_approach_precondition_every": "0"},
 }
@@ -197,10 +205,11 @@ def run_oedo(oedo, kind, start_txt, box, n, work, tag, timeout):
     out = os.path.join(work, f"{tag}.h5")
     if os.path.exists(out):
         os.remove(out)
-    # oedo stops on the largest per-sphere force |F_i| <= tol * pi a^2 P, and pi a^2 P = 1 here
-    # (P = 2 P_o, P_o = k l_o / (pi a^2), l_o = 1/2); |F|_2 <= sqrt(N) max |F_i|, so this
-    # tolerance guarantees the 2-norm target.
+    # oedo stops on the per-sphere forces' rms (or their largest) <= tol * pi a^2 P, and pi a^2 P = 1
+    # here (P = 2 P_o, P_o = k l_o / (pi a^2), l_o = 1/2); |F|_2 = sqrt(N) rms <= sqrt(N) max |F_i|,
+    # so this tolerance is the 2-norm target (or guarantees it).
     tol = FTOL / math.sqrt(n)
+    norm = "rms |F_i|, i.e. |F|_2 <= 1e-12" if OEDO_KINDS[kind].get("solver.residual_norm") == "rms" else "max |F_i|"
     sets = {
         "initial.kind": "file", "initial.file": start_txt, "loading.model": "bulk", "loading.box": "fixed",
         "box.Lx": f"{box:.17g}", "box.Ly": f"{box:.17g}", "box.Lz": f"{box:.17g}", "bonds.mode": "none", "system.n_t": "0",
@@ -213,7 +222,7 @@ def run_oedo(oedo, kind, start_txt, box, n, work, tag, timeout):
     cmd += ["-o", out]
     rc, wall, cpu = run_timed(cmd, timeout, os.path.join(work, f"{tag}.out"))
     row = {"code": f"oedo {kind}", "exact": True, "wall": wall, "cpu": cpu,
-           "setting": ", ".join(f"{k}={v}" for k, v in OEDO_KINDS[kind].items()) + f", solver.tolerance={tol:.3g} (max |F_i|)"}
+           "setting": ", ".join(f"{k}={v}" for k, v in OEDO_KINDS[kind].items()) + f", solver.tolerance={tol:.3g} ({norm})"}
     if rc is None:
         row["status"] = f"timeout {timeout:g} s"
         return row

@@ -58,6 +58,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   const Enthalpy enthalpy(model, pressure, solver.threads);
   LbfgsOptions lo;
   lo.tolerance = solver.tolerance;
+  lo.norm = solver.residual_norm;
   lo.max_evaluations = solver.max_evaluations;
   lo.memory = solver.lbfgs_memory;
   lo.library = solver.lbfgs_library;
@@ -296,6 +297,7 @@ std::map<std::string, double> StepReport::columns() const {
       {"torque_max", res.torque_max},
       {"torque_rms", res.torque_rms},
       {"residual_relative", res.relative},
+      {"residual_relative_rms", res.relative_rms},
       {"residual_floor", res.floor},
       {"residual_floor_ratio", res.floor_ratio},
       {"iterations", double(iterations)},

@@ -318,7 +318,13 @@ std::vector<Parameter> make_registry() {
       "equilibrium solver: the paper's explicit stepper, L-BFGS, or sparse Newton (CHOLMOD)"));
   r.push_back(number(
       "solver.tolerance", [](auto& s) -> auto& { return s.solver.tolerance; }, "1",
-      "implicit solvers stop when the largest residual force <= tolerance * pi a^2 P", closed(1e-15, 1)));
+      "implicit solvers stop when the largest residual force <= tolerance * pi a^2 P (lbfgs with "
+      "solver.residual_norm = rms: their root mean square)",
+      closed(1e-15, 1)));
+  r.push_back(choice(
+      "solver.residual_norm", [](auto& s) -> auto& { return s.solver.residual_norm; }, {"max", "rms"},
+      "lbfgs: what solver.tolerance bounds: the largest sphere's residual force and torque, or their root mean "
+      "square over spheres (|F|_2 / sqrt(N), the 2-norm other codes stop on); walls and box by their largest"));
   r.push_back(number(
       "solver.max_iterations", [](auto& s) -> auto& { return s.solver.max_iterations; }, "1",
       "newton: iterations per minimization", closed(1, 1e9)));

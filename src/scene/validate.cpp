@@ -171,6 +171,15 @@ void check_initial(const Scene& s) {
   }
 }
 
+void check_solver(const Scene& s) {
+  // Newton's stop rule also weighs each dof's round-off floor, component by component; a mean
+  // over spheres has no such floor, so only L-BFGS offers it.
+  if (s.solver.residual_norm != ResidualNorm::max && s.solver.kind != SolverKind::lbfgs)
+    fail("solver.residual_norm = " + std::get<std::string>(find_parameter("solver.residual_norm")->get(s)) +
+         ": only solver.kind = lbfgs reads it, not solver.kind = " +
+         std::get<std::string>(find_parameter("solver.kind")->get(s)) + " (use solver.residual_norm = max)");
+}
+
 }  // namespace
 
 void validate_scene(const Scene& scene) {
@@ -179,6 +188,7 @@ void validate_scene(const Scene& scene) {
   check_box(scene);
   check_pressure(scene);
   check_initial(scene);
+  check_solver(scene);
 }
 
 }  // namespace oedo

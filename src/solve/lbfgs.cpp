@@ -80,12 +80,13 @@ double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& mode
 }
 
 LbfgsObjective::LbfgsObjective(const State& reference, const DofMap& dofs, const Enthalpy& enthalpy,
-                               double tolerance, double stiffness)
+                               double tolerance, double stiffness, ResidualNorm norm)
     : reference_(reference),
       dofs_(dofs),
       enthalpy_(enthalpy),
       work_(reference),
-      rotates_(std::any_of(dofs.rotation.begin(), dofs.rotation.end(), [](int r) { return r >= 0; })) {
+      rotates_(std::any_of(dofs.rotation.begin(), dofs.rotation.end(), [](int r) { return r >= 0; })),
+      norm_(norm) {
   const Model& m = enthalpy.model();
   const ResidualScales rs = residual_scales(reference, m, enthalpy.pressure());
   const double f0 = rs.sphere;
@@ -150,7 +151,8 @@ LbfgsObjective::Point LbfgsObjective::evaluate(Eigen::Ref<const Eigen::VectorXd>
   p.energy_terms = std::abs(ev.energy.bonds) + std::abs(ev.energy.core) + std::abs(ev.energy.walls) +
                    std::abs(ev.energy.load);
   p.max_overlap = ev.max_overlap;
-  p.relative_residual = relative_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()));
+  p.relative_residual =
+      relative_residual(ev.gradient, dofs_, residual_scales(work_, m, enthalpy_.pressure()), norm_);
 
   // Back to u: x = D(eps) (x0 + y) gives dH/dy = D dH/dx; exp(theta + d) = exp(J_l d) exp(theta)
   // gives dH/dtheta = J_l^T (local torque gradient); walls and strain add, so they chain as 1.
@@ -248,7 +250,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
       break;
     }
     const double stiffness = stiffening * stiffest;
-    LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness);
+    LbfgsObjective objective(reference, dofs, enthalpy, options.tolerance, stiffness, options.norm);
     std::unique_ptr<detail::HessianPreconditioner> preconditioner;
     if (options.precondition_every > 0) {
       preconditioner = make_preconditioner(start, dofs, objective);
@@ -328,11 +330,13 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   summary.enthalpy = final_eval.energy.total();
   summary.residual = measure_residual(final_eval.gradient, dofs,
                                       residual_scales(state, enthalpy.model(), enthalpy.pressure()));
-  const std::string residual = "relative residual " + sci(summary.residual.relative);
+  const double reached = relative_residual(summary.residual, options.norm);
+  const std::string residual =
+      std::string(options.norm == ResidualNorm::rms ? "rms relative residual " : "relative residual ") + sci(reached);
   const std::string tol = sci(options.tolerance);
   const std::string where = " after " + std::to_string(runs) + " " + library + " run(s), " +
                             std::to_string(summary.evaluations) + " evaluations";
-  if (summary.residual.relative <= options.tolerance)
+  if (reached <= options.tolerance)
     return finish(Termination::converged, residual + " <= " + tol + where + "; stopped by " + last_code);
   if (converged)  // cannot happen unless evaluate() is not a function of the state alone
     return finish(Termination::failure, residual + " > " + tol + " at the returned state, although the same "

@@ -70,20 +70,35 @@ Residual measure_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, c
     r.wall_max = std::max(std::abs(gradient[dofs.wall_bottom]), std::abs(gradient[dofs.wall_top]));
   if (dofs.box_strain >= 0) r.box = std::abs(gradient[dofs.box_strain]);
   r.relative = relative_to_scales(r.force_max, r.torque_max, r.wall_max, r.box, scales);
+  r.relative_rms = relative_residual(gradient, dofs, scales, ResidualNorm::rms);
   return r;
 }
 
-double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales) {
-  // max_i sqrt(s_i) = sqrt(max_i s_i): the root is correctly rounded, hence monotonic.
-  double f2_max = 0.0, t2_max = 0.0, wall = 0.0, box = 0.0;
+double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales,
+                         ResidualNorm norm) {
+  // max_i sqrt(s_i) = sqrt(max_i s_i): the root is correctly rounded, hence monotonic. The rms sums
+  // the squared norms themselves, not the squares of rounded roots (force_rms's), so that the stop
+  // rule and the report read the same number.
+  const bool rms = norm == ResidualNorm::rms;
+  double f2 = 0.0, t2 = 0.0, wall = 0.0, box = 0.0;
+  int rotating = 0;
   for (std::size_t i = 0; i < dofs.translation.size(); ++i) {
-    f2_max = std::max(f2_max, gradient.segment<3>(dofs.translation[i]).squaredNorm());
-    if (dofs.rotation[i] >= 0) t2_max = std::max(t2_max, gradient.segment<3>(dofs.rotation[i]).squaredNorm());
+    const double f = gradient.segment<3>(dofs.translation[i]).squaredNorm();
+    f2 = rms ? f2 + f : std::max(f2, f);
+    if (dofs.rotation[i] >= 0) {
+      const double t = gradient.segment<3>(dofs.rotation[i]).squaredNorm();
+      t2 = rms ? t2 + t : std::max(t2, t);
+      ++rotating;
+    }
+  }
+  if (rms) {
+    if (!dofs.translation.empty()) f2 /= static_cast<double>(dofs.translation.size());
+    if (rotating > 0) t2 /= rotating;
   }
   if (dofs.wall_bottom >= 0)
     wall = std::max(std::abs(gradient[dofs.wall_bottom]), std::abs(gradient[dofs.wall_top]));
   if (dofs.box_strain >= 0) box = std::abs(gradient[dofs.box_strain]);
-  return relative_to_scales(std::sqrt(f2_max), std::sqrt(t2_max), wall, box, scales);
+  return relative_to_scales(std::sqrt(f2), std::sqrt(t2), wall, box, scales);
 }
 
 }  // namespace oedo

@@ -267,6 +267,14 @@ const BadInput bad_inputs[] = {
      Source::overrides,
      "system.N=8",
      {"initial.N_a = 16", "system.N = 8"}},
+    {"RmsNormWithNewton",
+     Source::overrides,
+     "solver.residual_norm=rms",
+     {"solver.residual_norm = rms", "solver.kind = newton", "solver.kind = lbfgs"}},
+    {"UnknownResidualNorm",
+     Source::set,
+     "solver.residual_norm=l2",
+     {"solver.residual_norm = l2", "max|rms"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, BadInputTest, ::testing::ValuesIn(bad_inputs),

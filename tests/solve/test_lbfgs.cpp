@@ -4,8 +4,11 @@
 // limit.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 #include <vector>
 
 #include "oedo/solve/lbfgs.hpp"
@@ -260,6 +263,67 @@ TEST_P(LbfgsPath, ATighterToleranceContinuesTheSamePath) {
   }
 }
 
+// Frictionless soft spheres at uniform random positions in a fixed periodic box, as in the peer
+// benchmark (bench/peer): above jamming (phi 0.7) L-BFGS converges linearly, over many iterations,
+// to a state whose largest residual force is several times its rms.
+State jammed_bulk(std::uint64_t seed, int n, double phi, const Model& m) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  State s;
+  const double side = std::cbrt(n * (4.0 / 3.0) * M_PI * m.a * m.a * m.a / phi);
+  s.box.length = Eigen::Vector3d::Constant(side);
+  s.box.periodic_z = true;
+  for (int i = 0; i < n; ++i) {
+    s.position.push_back(side * Eigen::Vector3d(uni(rng), uni(rng), uni(rng)));
+    s.orientation.push_back(Eigen::Quaterniond::Identity());
+    s.aggregate.push_back(0);
+  }
+  s.pins_per_sphere = 0;
+  s.set_pins({});
+  s.bonds = BondList(n, 0);
+  return s;
+}
+
+// solver.residual_norm = rms: the stop reads the spheres' root mean square, which the largest
+// sphere's residual bounds from above, so the same path stops sooner, at a state whose rms (measured
+// afresh) meets the tolerance and whose largest residual does not yet. If the option were not
+// wired through, both runs would take the same evaluations and the largest residual would be met.
+TEST_P(LbfgsPath, AnRmsStopEndsTheSamePathSooner) {
+  Scene scene;
+  scene.loading.model = LoadingModel::bulk;
+  scene.loading.box = BoxMode::fixed;
+  scene.bonds.mode = BondMode::none;
+  scene.system.pins_per_sphere = 0;
+  scene.core.hard_limit = false;
+  scene.core.stiffness = 1.0;
+  const Model m = Model::from_scene(scene);
+  const double pressure = 2.0 * m.P_o, tolerance = 1e-9;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const State start = jammed_bulk(seed, 64, 0.7, m);
+    const DofMap dofs = DofMap::build(start, m);
+    const Enthalpy enthalpy(m, pressure);
+    auto run = [&](ResidualNorm norm, State& s) {
+      LbfgsOptions o = options();
+      o.tolerance = tolerance;
+      o.norm = norm;
+      s = start;
+      const MinimizeSummary r = minimize_lbfgs(s, dofs, enthalpy, o);
+      EXPECT_EQ(r.termination, Termination::converged) << "seed " << seed << ": " << r.message;
+      return r;
+    };
+    State by_max, by_rms;
+    const MinimizeSummary a = run(ResidualNorm::max, by_max), b = run(ResidualNorm::rms, by_rms);
+    const Residual at_rms = residual_of(by_rms, m, pressure);
+    EXPECT_LE(at_rms.relative_rms, tolerance) << "seed " << seed;
+    EXPECT_EQ(at_rms.relative_rms, b.residual.relative_rms) << "seed " << seed;
+    EXPECT_GT(at_rms.relative, tolerance) << "seed " << seed;
+    EXPECT_LT(b.evaluations, a.evaluations) << "seed " << seed;
+    EXPECT_NE(b.message.find("rms relative residual"), std::string::npos) << b.message;
+    RecordProperty("evaluations_max_rms_seed" + std::to_string(seed),
+                   std::to_string(a.evaluations) + " " + std::to_string(b.evaluations));
+  }
+}
+
 // Overlaps drawn just below the hard limit under a pressure that pushes them into it: line-search
 // trials past the limit happen and must be backed off, and the result stays feasible.
 TEST_P(LbfgsHardLimit, StartNearTheLimitNeverReturnsInfeasible) {
@@ -328,6 +392,32 @@ TEST_P(LbfgsHardLimit, AStartAHairFromTheLimitRescalesOrStopsWhereTheCallerAsks)
   std::string why;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("max_barrier_stiffening = 0.5"), std::string::npos) << why;
+}
+
+// The rms against sums written out by hand, over spheres with and without rotations, a wall
+// and the box: Residual::relative_rms and the per-evaluation relative_residual must be the same
+// number, bit for bit, since the stop rule reads one and the report the other.
+TEST(ResidualNorms, RmsIsTheRootMeanSquareOverSpheres) {
+  DofMap dofs;
+  dofs.translation = {0, 3, 6};
+  dofs.rotation = {9, -1, 12};
+  dofs.wall_bottom = 15;
+  dofs.wall_top = 16;
+  dofs.size = 17;
+  Eigen::VectorXd g(17);
+  g << 3, 4, 0, /**/ 0, 0, 1, /**/ 2, 0, 0, /**/ 0, 6, 8, /**/ 1, 0, 0, /**/ -0.5, 0.25;
+  const ResidualScales scales{2.0, 4.0, 1.0, 0.5};
+  const Residual r = measure_residual(g, dofs, scales);
+  const double force_rms = std::sqrt((25.0 + 1.0 + 4.0) / 3.0), torque_rms = std::sqrt((100.0 + 1.0) / 2.0);
+  EXPECT_DOUBLE_EQ(r.relative_rms, std::max({force_rms / 2.0, torque_rms / (0.5 * 2.0), 0.5 / 4.0}));
+  EXPECT_DOUBLE_EQ(r.relative, std::max({5.0 / 2.0, 10.0 / (0.5 * 2.0), 0.5 / 4.0}));
+  EXPECT_EQ(relative_residual(g, dofs, scales, ResidualNorm::rms), r.relative_rms);
+  EXPECT_EQ(relative_residual(g, dofs, scales, ResidualNorm::max), r.relative);
+  EXPECT_EQ(relative_residual(r, ResidualNorm::rms), r.relative_rms);
+  EXPECT_EQ(relative_residual(r, ResidualNorm::max), r.relative);
+  // A wall imbalance counts by its own size under either norm.
+  g[16] = 40.0;
+  EXPECT_DOUBLE_EQ(relative_residual(g, dofs, scales, ResidualNorm::rms), 10.0);
 }
 
 TEST(LbfgsOptionsValidation, NamesTheField) {

@@ -15,6 +15,9 @@ enum class PressureProtocol { geometric, linear };
 enum class SolverKind { explicit_stepper, lbfgs, newton };
 /// The library that drives L-BFGS (solver.lbfgs_library).
 enum class LbfgsLibrary { lbfgspp, nlopt, oedo };
+/// Which size of the residual forces the stop rule reads (solver.residual_norm): the largest
+/// sphere's, or their root mean square (|F|_2 / sqrt(N), the 2-norm other codes stop on).
+enum class ResidualNorm { max, rms };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {
@@ -74,6 +77,7 @@ struct Scene {
   struct Solver {
     SolverKind kind = SolverKind::newton;
     double tolerance = 1e-10;    ///< relative residual force (implicit solvers)
+    ResidualNorm residual_norm = ResidualNorm::max;  ///< lbfgs: what tolerance bounds
     int max_iterations = 20000;  ///< Newton iterations per minimization (a fresh sediment needs thousands)
     int max_evaluations = 200000;  ///< L-BFGS energy evaluations per minimization
     int lbfgs_memory = 10;         ///< L-BFGS correction pairs

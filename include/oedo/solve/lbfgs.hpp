@@ -1,7 +1,7 @@
 #pragma once
 // L-BFGS minimization of the enthalpy at fixed bond topology and slab membership, through oedo's
 // own driver (LBFGSpp's algorithm), LBFGSpp or NLopt (NLOPT_LD_LBFGS). Converged means
-// Residual::relative <= tolerance at the returned state; any other stop is reported as
+// Residual::relative (or relative_rms) <= tolerance at the returned state; any other stop is reported as
 // max_iterations, stalled (naming the driver's last code) or failure. The state handed back is
 // always feasible (no overlap past the hard limit).
 #include <Eigen/Core>
@@ -23,8 +23,10 @@ class HessianPreconditioner;
 }
 
 struct LbfgsOptions {
-  /// Stop as soon as an evaluated, feasible configuration has Residual::relative <= tolerance.
+  /// Stop as soon as an evaluated, feasible configuration has Residual::relative <= tolerance
+  /// (norm = max) or Residual::relative_rms <= tolerance (norm = rms).
   double tolerance = 1e-10;
+  ResidualNorm norm = ResidualNorm::max;
   /// Enthalpy evaluations, summed over all runs (each run also evaluates its start once, and
   /// the returned state is evaluated once more for the report).
   int max_evaluations = 200000;
@@ -107,15 +109,16 @@ double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& mode
 class LbfgsObjective {
  public:
   /// stiffness: K above, e.g. lbfgs_stiffness(reference, ...).
+  /// norm: which Residual size Point::relative_residual holds.
   LbfgsObjective(const State& reference, const DofMap& dofs, const Enthalpy& enthalpy, double tolerance,
-                 double stiffness);
+                 double stiffness, ResidualNorm norm = ResidualNorm::max);
 
   struct Point {
     bool feasible = false;
     double energy = 0.0;             ///< H at the point (simulation units), +inf if infeasible
     double energy_terms = 0.0;       ///< sum of |term|: the scale of H's round-off
     Eigen::VectorXd gradient;        ///< df/du (empty if infeasible)
-    double relative_residual = 0.0;  ///< Residual::relative of the gradient
+    double relative_residual = 0.0;  ///< Residual::relative (or relative_rms) of the gradient
     double max_overlap = 0.0;        ///< largest pair or wall overlap at the point
   };
 
@@ -140,6 +143,7 @@ class LbfgsObjective {
   const Enthalpy& enthalpy_;
   State work_;             ///< reference + S u of the last evaluation (pins and bonds shared in value)
   bool rotates_;           ///< any rotation dofs: else work_'s orientations stay the reference's
+  ResidualNorm norm_;
   Eigen::VectorXd scale_;  ///< S, diagonal
   double scale_energy_;    ///< c
   detail::HessianPreconditioner* pre_ = nullptr;

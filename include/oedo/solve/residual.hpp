@@ -5,6 +5,7 @@
 #include "oedo/energy/dof_map.hpp"
 #include "oedo/model/model.hpp"
 #include "oedo/model/state.hpp"
+#include "oedo/scene/scene.hpp"
 #include "oedo/solve/summary.hpp"
 
 namespace oedo {
@@ -21,9 +22,15 @@ ResidualScales residual_scales(const State& state, const Model& model, double pr
 /// gradient: dH over the dofs of `dofs` (forces are its negative).
 Residual measure_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales);
 
-/// measure_residual(...).relative alone, bit for bit: the largest squared norms and one root each,
-/// not a root per sphere and the sums of squares (what L-BFGS reads at every evaluation).
-double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales);
+/// measure_residual(...).relative (norm = max) or .relative_rms alone, bit for bit: the largest
+/// squared norms and one root each, not a root per sphere (what L-BFGS reads at every evaluation).
+double relative_residual(const Eigen::VectorXd& gradient, const DofMap& dofs, const ResidualScales& scales,
+                         ResidualNorm norm = ResidualNorm::max);
+
+/// The size of r that a stop rule on `norm` reads: r.relative or r.relative_rms.
+inline double relative_residual(const Residual& r, ResidualNorm norm) {
+  return norm == ResidualNorm::rms ? r.relative_rms : r.relative;
+}
 
 /// The gradient divided component-wise by its dof's scale (torques by a as well): the vector whose
 /// max norm is Residual::relative. Solvers use it for their stop rules.

@@ -22,6 +22,9 @@ struct Residual {
   double wall_max = 0.0;                      ///< |net force| on a piston wall
   double box = 0.0;                           ///< |dH/d eps| of the box strain
   double relative = 0.0;  ///< max of the above, each divided by its load scale
+  /// As relative, with the spheres' root mean squares in place of their largest force and torque
+  /// (the walls and the box still by their largest): the 2-norm of the forces is sqrt(N) times it.
+  double relative_rms = 0.0;
   /// Newton, after its trust region collapsed: the largest relative residual that double precision
   /// resolves at this state (the largest dof's floor, see newton.hpp); 0 when not measured.
   double floor = 0.0;
