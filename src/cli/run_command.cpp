@@ -24,6 +24,7 @@
 #include "oedo/run/equilibrate.hpp"
 #include "oedo/run/pressure_protocol.hpp"
 #include "oedo/scene/scene_io.hpp"
+#include "oedo/solve/lbfgs.hpp"
 #include "scene_input.hpp"
 
 namespace oedo::cli {
@@ -140,9 +141,7 @@ void run(const RunOptions& opt) {
                 pressures.size(), pressures.front(), pressures.back(),
                 scene.solver.kind == SolverKind::newton  ? "newton"
                 : scene.solver.kind != SolverKind::lbfgs ? "explicit"
-                : scene.solver.lbfgs_library == LbfgsLibrary::nlopt ? "lbfgs (NLopt)"
-                : scene.solver.lbfgs_library == LbfgsLibrary::oedo  ? "lbfgs (oedo)"
-                                                                    : "lbfgs (LBFGSpp)",
+                : ("lbfgs (" + std::string(lbfgs_library_name(scene.solver.lbfgs_library)) + ")").c_str(),
                 path.c_str(), first_step > 0 ? fmt::format(" (resumed at step {})", first_step).c_str() : "");
     print_header();
   }

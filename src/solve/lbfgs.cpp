@@ -54,15 +54,6 @@ constexpr double kRescaleRatio = 100.0;
 
 double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-const char* library_name(LbfgsLibrary library) {
-  switch (library) {
-    case LbfgsLibrary::nlopt: return "NLopt";
-    case LbfgsLibrary::oedo: return "oedo L-BFGS";
-    case LbfgsLibrary::lbfgspp: break;
-  }
-  return "LBFGSpp";
-}
-
 std::string sci(double v) {
   std::ostringstream o;
   o.precision(3);
@@ -71,6 +62,15 @@ std::string sci(double v) {
 }
 
 }  // namespace
+
+const char* lbfgs_library_name(LbfgsLibrary library) {
+  switch (library) {
+    case LbfgsLibrary::nlopt: return "NLopt";
+    case LbfgsLibrary::oedo: return "oedo L-BFGS";
+    case LbfgsLibrary::lbfgspp: break;
+  }
+  return "LBFGSpp";
+}
 
 double lbfgs_stiffness(const State& state, const DofMap& dofs, const Model& model, double max_overlap) {
   int most_bonds = 0;
@@ -214,7 +214,7 @@ MinimizeSummary minimize_lbfgs(State& state, const DofMap& dofs, const Enthalpy&
   if (dofs.size != DofMap::build(state, enthalpy.model()).size)
     return finish(Termination::failure, "the DofMap was not built for this state");
 
-  const std::string library = library_name(options.library);
+  const std::string library = lbfgs_library_name(options.library);
   State reference = state;
   int runs = 0, idle_runs = 0, refresh_runs = 0, rescale_runs = 0;
   // Grows 100-fold after each run that could not lower the enthalpy: PLIS's line search halves a

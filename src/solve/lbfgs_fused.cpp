@@ -146,7 +146,7 @@ class PairRing {
 
 }  // namespace
 
-LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory) {
+LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory) {
   Vector x, g, xt, gt, d;
   std::unique_ptr<PairRing> pairs;
   try {
@@ -160,12 +160,10 @@ LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory) {
     return {"out of memory", true};
   }
   Vector wg(2 * memory);
-  const auto evaluate = [&](const Vector& at, Vector& gradient) {
-    return run.evaluate(static_cast<unsigned>(n), at.data(), gradient.data());
-  };
+  const auto& evaluate = objective.evaluate;
 
   double f = evaluate(x, g);
-  if (run.stop_requested) return {"stop"};
+  if (objective.stopped()) return {"stop"};
   // Steepest descent first, its unit step the first trial.
   d = -g;
   xt = x + d;
@@ -182,7 +180,7 @@ LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory) {
       if (trial == kMaxTrials) return {"the line search routine reached the maximum number of iterations"};
       if (trial > 0) xt = x + step * d;
       ft = evaluate(xt, gt);
-      if (run.stop_requested) return {"stop"};
+      if (objective.stopped()) return {"stop"};
       double width = kShrink;
       if (!(ft > f + step * decrease) && ft == ft) {
         // The pair this trial would give, written where it goes, with the curvature test's g'd,
@@ -225,6 +223,13 @@ LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory) {
       return gs.dot(ds);
     });
   }
+}
+
+LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory) {
+  const FusedObjective objective{
+      [&](const Vector& x, Vector& g) { return run.evaluate(static_cast<unsigned>(n), x.data(), g.data()); },
+      [&] { return run.stop_requested; }};
+  return run_fused(objective, n, memory);
 }
 
 }  // namespace oedo::detail

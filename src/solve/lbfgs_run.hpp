@@ -5,6 +5,7 @@
 // residual test, the evaluation budget, a rescale or preconditioner refresh, an error) or on one
 // of the driver's own.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 
 #include "oedo/solve/lbfgs.hpp"
@@ -75,5 +76,13 @@ LbfgsRunEnd run_with_lbfgspp(LbfgsRun& run, int n, int memory);
 /// LBFGSpp's algorithm as run_with_lbfgspp runs it, on oedo's own fused vector passes
 /// (lbfgs_fused.cpp).
 LbfgsRunEnd run_fused(LbfgsRun& run, int n, int memory);
+
+/// What run_fused drives, for tests that script an objective: f(x) with its gradient written to
+/// g (both n-vectors), and whether the run must end (asked after every evaluation).
+struct FusedObjective {
+  std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd& g)> evaluate;
+  std::function<bool()> stopped;
+};
+LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory);
 
 }  // namespace oedo::detail

@@ -215,10 +215,7 @@ TEST_P(LbfgsLimits, RoundOffStallIsReportedNotConverged) {
       EXPECT_LT(r.evaluations, 10000) << what << ": " << r.message;
       EXPECT_GT(r.residual.relative, options.tolerance) << what;
       EXPECT_LT(r.residual.relative, 1e-3 * start) << what;
-      EXPECT_NE(r.message.find(GetParam() == LbfgsLibrary::nlopt  ? "NLopt run"
-                               : GetParam() == LbfgsLibrary::oedo ? "oedo L-BFGS run"
-                                                                  : "LBFGSpp run"),
-                std::string::npos)
+      EXPECT_NE(r.message.find(std::string(lbfgs_library_name(GetParam())) + " run"), std::string::npos)
           << r.message;
       EXPECT_DOUBLE_EQ(residual_of(s, m, m.P_o).relative, r.residual.relative) << what;
     }

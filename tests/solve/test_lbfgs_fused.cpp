@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "oedo/solve/lbfgs.hpp"
+#include "solve/lbfgs_run.hpp"
 #include "support/random_cluster.hpp"
 
 namespace oedo {
@@ -77,6 +79,35 @@ TEST(OedoLbfgs, TakesLbfgsppsStepsToTheSamePointsUpToRounding) {
         ++compared;
       }
   EXPECT_EQ(compared, 12);
+}
+
+// The Wolfe conditions make s'y > 0 in exact arithmetic, but not in floating point: a step below
+// half an ulp of x leaves x + step d == x, so s = 0 although the trial passed both tests. The driver
+// must then end the run (minimize_lbfgs restarts from the lowest point) instead of dividing by s'y.
+// A scripted one-dimensional objective walks it there in three evaluations: from 0 with slope -1e16
+// to x = 1e16 (one pair, s = y, so the next direction is 1), whose trial 1e16 + 1 rounds to 1e16.
+TEST(OedoLbfgs, EndsTheRunOnACorrectionPairWithoutCurvature) {
+  struct Scripted {
+    double x, f, g;
+  };
+  const std::vector<Scripted> script = {{0.0, 0.0, -1e16}, {1e16, -1e30, -1.0}, {1e16, -2e30, 0.0}};
+  std::size_t calls = 0;
+  bool off_script = false;
+  const detail::FusedObjective objective{[&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+                                           if (calls >= script.size() || x[0] != script[calls].x) {
+                                             off_script = true;
+                                             g.setZero();
+                                             return 0.0;  // no lower than the start: the run must end
+                                           }
+                                           g[0] = script[calls].g;
+                                           return script[calls++].f;
+                                         },
+                                         [&] { return off_script; }};
+  const detail::LbfgsRunEnd end = detail::run_fused(objective, 1, 5);
+  EXPECT_FALSE(off_script) << "evaluated off the script after " << calls << " evaluations";
+  EXPECT_EQ(calls, script.size());
+  EXPECT_EQ(end.code, "a correction pair with s'y <= 0");
+  EXPECT_FALSE(end.fatal);
 }
 
 }  // namespace

@@ -72,6 +72,9 @@ struct LbfgsOptions {
   bool is_valid(std::string* message) const;
 };
 
+/// The library's name in messages and banners: "oedo L-BFGS", "LBFGSpp" or "NLopt".
+const char* lbfgs_library_name(LbfgsLibrary library);
+
 /// What happened inside, for logs and tests.
 struct LbfgsStatistics {
   /// How each run ended, in order: the library's code, or "stop" for one of ours.
