@@ -2,6 +2,9 @@
 // two translations (and the box strain), so the pair's derivatives go straight into 3x3 blocks:
 // the 13-variable stencil of pair_chain_rule, mostly zeros here, cost more than the physics.
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "oedo/energy/chunks.hpp"
 #include "oedo/energy/compensated_sum.hpp"
@@ -12,6 +15,16 @@
 
 namespace oedo {
 namespace {
+
+/// max(a, b) as one instruction: for a conditional GCC emits a branch, which is what a caller
+/// of this wants to avoid. (a, b) = (NaN, x) gives x, as maxsd does.
+inline double branchless_max(double a, double b) {
+#if defined(__SSE2__)
+  return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(a), _mm_set_sd(b)));
+#else
+  return a > b ? a : b;
+#endif
+}
 
 struct CorePair {
   const DofMap& dofs;
@@ -64,7 +77,7 @@ struct CorePair {
 }  // namespace
 
 CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out,
-                           const std::vector<CandidatePair>* candidates, int threads) {
+                           const std::vector<CandidatePair>* candidates, int threads, CoreLoop loop) {
   const Eigen::Matrix3d strain = strain_generator(dofs.box_mode);
   if (!candidates) {
     CorePair pair{dofs, model, out, strain, {}, {}};
@@ -118,12 +131,51 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     part.result.contacts = contacts;
     part.energy = sum;
   };
+  // value_chunk without its branch on contact: every candidate goes through the law, those apart
+  // at zero overlap, so they add exact zeros to the sums (the same bits, up to the sign of a zero).
+  // Whether a candidate touches is close to a coin toss (about 60 % do near jamming), and once a
+  // list is too long for the branch predictor to learn its pattern from one evaluation to the
+  // next, each mispredicted branch costs more than the arithmetic it skips: on a final state at
+  // N = 16000 (84000 candidates) value_chunk's loop took 2.4x longer per candidate than at 4000
+  // (21000), whose pattern the predictor had learned (bench/README.md, session 25).
+  auto branchless_chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+    const int* const translation = dofs.translation.data();
+    double* const gradient = into.need == Need::value ? nullptr : into.gradient.data();
+    const double diameter = 2.0 * model.a, k_c = model.k_c;
+    const bool barrier = model.hard_limit;
+    CompensatedSum sum;
+    double max_overlap = 0.0;
+    int contacts = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Eigen::Vector3d c = pairs[k].separation(image, x);
+      const double r2 = c.squaredNorm();
+      contacts += r2 < contact2;
+      const double r = std::sqrt(r2), delta = diameter - r;
+      // max_sd, not std::max or a conditional, which GCC compiles to the very branch avoided here.
+      const double overlap = branchless_max(delta, 0.0);
+      max_overlap = branchless_max(max_overlap, delta);
+      ScalarLaw law{0.5 * k_c * overlap * overlap, k_c * overlap, 0.0};
+      if (barrier && overlap > model.barrier_onset) law = core_law(overlap, model);  // rare: predicted
+      sum.add(law.value);
+      if (!gradient || !std::isfinite(law.value)) continue;
+      const Eigen::Vector3d g = -law.d1 * (c / r);
+      const int ti = translation[pairs[k].i], tj = translation[pairs[k].j];
+      if (ti >= 0) Eigen::Map<Eigen::Vector3d>(gradient + ti) -= g;
+      if (tj >= 0) Eigen::Map<Eigen::Vector3d>(gradient + tj) += g;
+    }
+    part.result.max_overlap = max_overlap;
+    part.result.contacts = contacts;
+    part.energy = sum;
+  };
   const bool plain = out.need != Need::hessian && dofs.box_strain < 0;
   CoreResult result;
   CompensatedSum energy;
   const auto anywhere = [](std::size_t k) { return k; };  // a chunk may start at any candidate
-  auto parts = plain ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, value_chunk)
-                     : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, chunk);
+  const bool branchless = loop == CoreLoop::branchless ||
+                          (loop == CoreLoop::automatic && candidates->size() >= kBranchlessCandidates);
+  auto parts = !plain       ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, chunk)
+               : branchless ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, branchless_chunk)
+                            : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, value_chunk);
   for (const Part& part : parts) {
     energy.add(part.energy);
     result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);

@@ -3,7 +3,9 @@
 // the list is searched anew only when a pair could have come into contact unseen.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <string>
 
 #include "oedo/energy/contact_list.hpp"
 #include "oedo/energy/enthalpy.hpp"
@@ -129,6 +131,50 @@ TEST(ContactList, AgreesWithTheCellListUpToSummationOrder) {
   EXPECT_EQ(listed.contacts, cells.contacts);
   EXPECT_NEAR(listed.energy.core, cells.energy, 1e-13 * cells.energy);
   EXPECT_LE((listed.gradient - direct.gradient).cwiseAbs().maxCoeff(), 1e-13 * direct.gradient.cwiseAbs().maxCoeff());
+}
+
+// The core loop with and without its branch on contact (CoreLoop) must add the same numbers: the
+// candidates apart contribute exact zeros to the energy, the gradient, the largest overlap and
+// the contact count. With the hard limit on, so that overlaps past the barrier's onset take the
+// barrier law in both loops; threads split the list the same way for both.
+TEST(ContactList, TheLoopWithoutTheContactBranchAddsTheSameBits) {
+  for (bool hard_limit : {false, true})
+    for (int threads : {1, 2})
+      for (Need need : {Need::value, Need::gradient}) {
+        Soup s = random_soup(7, BoxMode::fixed);
+        s.model.hard_limit = hard_limit;
+        if (hard_limit) {  // no overlap at or past the limit (spheres dropped), some past the barrier's onset
+          std::vector<Eigen::Vector3d> kept;
+          for (const Eigen::Vector3d& x : s.state.position) {
+            bool fits = true;
+            for (const Eigen::Vector3d& y : kept)
+              fits = fits && 2.0 * s.model.a - s.state.box.minimum_image(x - y).norm() < 0.9 * s.model.delta_max;
+            if (fits) kept.push_back(x);
+          }
+          s.state.position = kept;
+          s.state.orientation.assign(kept.size(), Eigen::Quaterniond::Identity());
+          s.state.aggregate.assign(kept.size(), 0);
+        }
+        const DofMap dofs = DofMap::build(s.state, s.model);
+        ASSERT_LT(dofs.box_strain, 0);  // the plain path: no strain, no Hessian
+        ContactList list(2.0 * s.model.a, 0.2);
+        const std::vector<CandidatePair>& candidates = list.candidates(s.state);
+        Assembly with(dofs.size, need), without(dofs.size, need);
+        const CoreResult a = add_core_energy(s.state, dofs, s.model, with, &candidates, threads, CoreLoop::branching);
+        const CoreResult b =
+            add_core_energy(s.state, dofs, s.model, without, &candidates, threads, CoreLoop::branchless);
+        const std::string what = "hard limit " + std::to_string(hard_limit) + ", threads " + std::to_string(threads);
+        ASSERT_GT(a.contacts, hard_limit ? 3 : 20) << what;
+        ASSERT_LT(a.contacts, static_cast<int>(candidates.size())) << what << ": no candidate apart";
+        EXPECT_TRUE(std::isfinite(a.energy)) << what;
+        if (hard_limit) {
+          EXPECT_GT(a.max_overlap, s.model.barrier_onset) << what;
+        }
+        EXPECT_EQ(a.energy, b.energy) << what;
+        EXPECT_EQ(a.max_overlap, b.max_overlap) << what;
+        EXPECT_EQ(a.contacts, b.contacts) << what;
+        EXPECT_TRUE(with.gradient == without.gradient) << what;
+      }
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // The energy terms of the enthalpy, one file each under src/energy/. Each adds its value to the
 // returned total and its gradient / Hessian to the assembly, over the dofs of the map.
+#include <cstddef>
 #include <utility>
 #include <vector>
 
@@ -24,10 +25,21 @@ struct CoreResult {
   double max_overlap = 0.0;  ///< largest pair overlap delta = 2a - r
   int contacts = 0;          ///< pairs with delta > 0
 };
+/// How add_core_energy walks a candidate list for a value or a gradient without box strain: with
+/// a branch per candidate on whether it touches, or without (the law at zero overlap for those
+/// apart). Both give the same results bit for bit (up to the sign of a zero); `automatic` takes
+/// the branch below kBranchlessCandidates, where the branch predictor learns the pattern of the
+/// list between evaluations, and not from there on, where it cannot (core_term.cpp).
+enum class CoreLoop { automatic, branching, branchless };
+/// Measured on this project's machine (AMD Zen 5, frictionless spheres near jamming; bench/README.md,
+/// session 25): branching 1.14x faster at 21000 candidates, even at 42000, 1.33x slower at 84000.
+inline constexpr std::size_t kBranchlessCandidates = 40000;
+
 /// Soft core of overlapping pairs (and its hard-limit barrier). Pairs from `candidates` (a
 /// ContactList's, covering the state; split over `threads`) or, without, from a cell list.
 CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out,
-                           const std::vector<CandidatePair>* candidates = nullptr, int threads = 1);
+                           const std::vector<CandidatePair>* candidates = nullptr, int threads = 1,
+                           CoreLoop loop = CoreLoop::automatic);
 
 /// Piston walls: the core law of overlap a - (distance to the wall). Zero without walls.
 CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);
