@@ -105,40 +105,16 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
   // The same sums as CorePair's, for a value or gradient without box strain (every L-BFGS
   // evaluation): with locals for the law, the sums and the data pointers, nothing goes through
   // memory that the gradient's stores could alias.
-  auto value_chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
-    const int* const translation = dofs.translation.data();
-    double* const gradient = into.need == Need::value ? nullptr : into.gradient.data();
-    const double diameter = 2.0 * model.a;
-    CompensatedSum sum;
-    double max_overlap = 0.0;
-    int contacts = 0;
-    for (std::size_t k = begin; k < end; ++k) {
-      const Eigen::Vector3d c = pairs[k].separation(image, x);
-      const double r2 = c.squaredNorm();
-      if (!(r2 < contact2)) continue;
-      const double r = std::sqrt(r2), delta = diameter - r;
-      const ScalarLaw law = core_law(delta, model);
-      sum.add(law.value);
-      max_overlap = std::max(max_overlap, delta);
-      ++contacts;
-      if (!gradient || !std::isfinite(law.value)) continue;
-      const Eigen::Vector3d g = -law.d1 * (c / r);
-      const int ti = translation[pairs[k].i], tj = translation[pairs[k].j];
-      if (ti >= 0) Eigen::Map<Eigen::Vector3d>(gradient + ti) -= g;
-      if (tj >= 0) Eigen::Map<Eigen::Vector3d>(gradient + tj) += g;
-    }
-    part.result.max_overlap = max_overlap;
-    part.result.contacts = contacts;
-    part.energy = sum;
-  };
-  // value_chunk without its branch on contact: every candidate goes through the law, those apart
+  //
+  // Branchless: without the branch on contact, every candidate goes through the law, those apart
   // at zero overlap, so they add exact zeros to the sums (the same bits, up to the sign of a zero).
   // Whether a candidate touches is close to a coin toss (about 60 % do near jamming), and once a
   // list is too long for the branch predictor to learn its pattern from one evaluation to the
   // next, each mispredicted branch costs more than the arithmetic it skips: on a final state at
-  // N = 16000 (84000 candidates) value_chunk's loop took 2.4x longer per candidate than at 4000
+  // N = 16000 (84000 candidates) the branching loop took 2.4x longer per candidate than at 4000
   // (21000), whose pattern the predictor had learned (bench/README.md, session 25).
-  auto branchless_chunk = [&, pairs, x](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+  auto plain_chunk = [&, pairs, x]<bool branchless>(std::size_t begin, std::size_t end, Assembly& into,
+                                                     Part& part) {
     const int* const translation = dofs.translation.data();
     double* const gradient = into.need == Need::value ? nullptr : into.gradient.data();
     const double diameter = 2.0 * model.a, k_c = model.k_c;
@@ -149,13 +125,22 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     for (std::size_t k = begin; k < end; ++k) {
       const Eigen::Vector3d c = pairs[k].separation(image, x);
       const double r2 = c.squaredNorm();
+      if constexpr (!branchless) {
+        if (!(r2 < contact2)) continue;
+      }
       contacts += r2 < contact2;
       const double r = std::sqrt(r2), delta = diameter - r;
-      // max_sd, not std::max or a conditional, which GCC compiles to the very branch avoided here.
-      const double overlap = branchless_max(delta, 0.0);
-      max_overlap = branchless_max(max_overlap, delta);
-      ScalarLaw law{0.5 * k_c * overlap * overlap, k_c * overlap, 0.0};
-      if (barrier && overlap > model.barrier_onset) law = core_law(overlap, model);  // rare: predicted
+      ScalarLaw law;
+      if constexpr (branchless) {
+        // maxsd, not std::max or a conditional, which GCC compiles to the very branch avoided here.
+        const double overlap = branchless_max(delta, 0.0);
+        max_overlap = branchless_max(max_overlap, delta);
+        law = {0.5 * k_c * overlap * overlap, k_c * overlap, 0.0};
+        if (barrier && overlap > model.barrier_onset) law = core_law(overlap, model);  // rare: predicted
+      } else {
+        law = core_law(delta, model);
+        max_overlap = std::max(max_overlap, delta);
+      }
       sum.add(law.value);
       if (!gradient || !std::isfinite(law.value)) continue;
       const Eigen::Vector3d g = -law.d1 * (c / r);
@@ -167,6 +152,12 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
     part.result.contacts = contacts;
     part.energy = sum;
   };
+  const auto branching_chunk = [&](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+    plain_chunk.template operator()<false>(begin, end, into, part);
+  };
+  const auto branchless_chunk = [&](std::size_t begin, std::size_t end, Assembly& into, Part& part) {
+    plain_chunk.template operator()<true>(begin, end, into, part);
+  };
   const bool plain = out.need != Need::hessian && dofs.box_strain < 0;
   CoreResult result;
   CompensatedSum energy;
@@ -175,7 +166,7 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
                           (loop == CoreLoop::automatic && candidates->size() >= kBranchlessCandidates);
   auto parts = !plain       ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, chunk)
                : branchless ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, branchless_chunk)
-                            : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, value_chunk);
+                            : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, branching_chunk);
   for (const Part& part : parts) {
     energy.add(part.energy);
     result.max_overlap = std::max(result.max_overlap, part.result.max_overlap);
