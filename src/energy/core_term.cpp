@@ -162,8 +162,7 @@ CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& 
   CoreResult result;
   CompensatedSum energy;
   const auto anywhere = [](std::size_t k) { return k; };  // a chunk may start at any candidate
-  const bool branchless = loop == CoreLoop::branchless ||
-                          (loop == CoreLoop::automatic && candidates->size() >= kBranchlessCandidates);
+  const bool branchless = loop == CoreLoop::branchless;
   auto parts = !plain       ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, chunk)
                : branchless ? run_in_chunks<Part>(threads, candidates->size(), out, anywhere, branchless_chunk)
                             : run_in_chunks<Part>(threads, candidates->size(), out, anywhere, branching_chunk);

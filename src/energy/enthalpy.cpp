@@ -31,7 +31,12 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
     out.triplets.reserve(expected_triplets_ + expected_triplets_ / 8);
   }
   ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
-  const CoreResult core = add_core_energy(state, dofs, model_, out, &contacts_.candidates(state), threads_);
+  const std::vector<CandidatePair>& candidates = contacts_.candidates(state);
+  // Either loop gives the same bits, so the choice, made from the last evaluation, leaves the
+  // evaluation a function of the state alone.
+  const CoreResult core = add_core_energy(state, dofs, model_, out, &candidates, threads_,
+                                          core_loop_for(candidates.size(), touching_));
+  touching_ = core.contacts;
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);
   ev.energy.core = core.energy;
   ev.energy.walls = walls.energy;

@@ -177,5 +177,16 @@ TEST(ContactList, TheLoopWithoutTheContactBranchAddsTheSameBits) {
       }
 }
 
+// The branch is left in where the predictor can foresee it: short lists, and lists of which nearly
+// all or nearly none of the candidates touch.
+TEST(ContactList, TheBranchlessLoopIsChosenOnlyWhereTheBranchIsACoinToss) {
+  const std::size_t long_list = 2 * kBranchlessCandidates;
+  EXPECT_EQ(core_loop_for(long_list, -1), CoreLoop::branching);  // nothing known yet
+  EXPECT_EQ(core_loop_for(kBranchlessCandidates - 1, static_cast<int>(kBranchlessCandidates / 2)), CoreLoop::branching);
+  EXPECT_EQ(core_loop_for(long_list, static_cast<int>(0.62 * long_list)), CoreLoop::branchless);
+  EXPECT_EQ(core_loop_for(long_list, static_cast<int>(0.05 * long_list)), CoreLoop::branching);
+  EXPECT_EQ(core_loop_for(long_list, static_cast<int>(0.95 * long_list)), CoreLoop::branching);
+}
+
 }  // namespace
 }  // namespace oedo

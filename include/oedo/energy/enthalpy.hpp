@@ -91,6 +91,7 @@ class Enthalpy {
   double pressure_;
   int threads_;
   mutable ContactList contacts_;  // caches: evaluate() stays a function of the state alone
+  mutable int touching_ = -1;     ///< contacts at the last evaluation: which core loop is faster
   mutable BondGroups bond_groups_;
   /// Triplets of the last Hessian evaluation: the next one reserves that many (and an eighth more)
   /// instead of growing its vector by doubling. At N = 8000 the growth (copies of a vector of tens

@@ -27,19 +27,29 @@ struct CoreResult {
 };
 /// How add_core_energy walks a candidate list for a value or a gradient without box strain: with
 /// a branch per candidate on whether it touches, or without (the law at zero overlap for those
-/// apart). Both give the same results bit for bit (up to the sign of a zero); `automatic` takes
-/// the branch below kBranchlessCandidates, where the branch predictor learns the pattern of the
-/// list between evaluations, and not from there on, where it cannot (core_term.cpp).
-enum class CoreLoop { automatic, branching, branchless };
-/// Measured on this project's machine (AMD Zen 5, frictionless spheres near jamming; bench/README.md,
-/// session 25): branching 1.14x faster at 21000 candidates, even at 42000, 1.33x slower at 84000.
+/// apart). Both give the same results bit for bit (up to the sign of a zero); which is faster
+/// depends on whether the branch predictor can foresee the branch (core_loop_for).
+enum class CoreLoop { branching, branchless };
+
+/// The faster loop for a list of `candidates` of which `touching` touched at the last evaluation
+/// (-1: not known). The branch is foreseeable when nearly all or nearly none of the candidates
+/// touch, or when the list is short enough for the predictor to learn its pattern between
+/// evaluations. Measured on this project's machine (AMD Zen 5; bench/README.md, session 25): near
+/// jamming (62 % touching) the branching loop is 1.14x faster over whole solves at 21000
+/// candidates, even at 42000 and 1.33x slower at 84000; over one 84000-candidate list, per
+/// candidate, the branchless loop is faster from 23 % to 83 % touching and slower at 12 % and 93 %.
 inline constexpr std::size_t kBranchlessCandidates = 40000;
+inline CoreLoop core_loop_for(std::size_t candidates, int touching) {
+  if (candidates < kBranchlessCandidates || touching < 0) return CoreLoop::branching;
+  const double share = static_cast<double>(touching) / static_cast<double>(candidates);
+  return share >= 0.2 && share <= 0.85 ? CoreLoop::branchless : CoreLoop::branching;
+}
 
 /// Soft core of overlapping pairs (and its hard-limit barrier). Pairs from `candidates` (a
 /// ContactList's, covering the state; split over `threads`) or, without, from a cell list.
 CoreResult add_core_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out,
                            const std::vector<CandidatePair>* candidates = nullptr, int threads = 1,
-                           CoreLoop loop = CoreLoop::automatic);
+                           CoreLoop loop = CoreLoop::branching);
 
 /// Piston walls: the core law of overlap a - (distance to the wall). Zero without walls.
 CoreResult add_wall_energy(const State& state, const DofMap& dofs, const Model& model, Assembly& out);
