@@ -73,16 +73,18 @@ std::string find_non_finite(const State& s, const std::map<std::string, double>&
   return "";
 }
 
-void print_header() {
+/// norm: the residual the stop rule reads, shown as resid_rel (largest) or resid_rms.
+void print_header(ResidualNorm norm) {
   std::printf("%5s %11s %9s %9s %13s %7s %6s %6s %7s %10s %10s %5s %4s %5s %9s\n", "step", "P/P_o", "phi", "H[2a]",
-              "H/E_o", "bonds", "+new", "-brk", "z_c", "overlap", "resid_rel", "iter", "pass", "cert", "cpu[s]");
+              "H/E_o", "bonds", "+new", "-brk", "z_c", "overlap", norm == ResidualNorm::rms ? "resid_rms" : "resid_rel",
+              "iter", "pass", "cert", "cpu[s]");
 }
 
-void print_row(const StepReport& r) {
+void print_row(const StepReport& r, ResidualNorm norm) {
   const Observables& o = r.observed;
   std::printf("%5d %11.5g %9.5f %9.4f %13.6g %7d %6d %6d %7.3f %10.3e %10.3e %5d %4d %5s %9.3f%s\n", r.step,
               r.pressure, o.phi, o.height, o.energy.total(), o.bonds, r.created, r.broken, o.contacts_per_particle(),
-              o.max_overlap, r.last.residual.relative, r.iterations, r.passes,
+              o.max_overlap, relative_residual(r.last.residual, norm), r.iterations, r.passes,
               r.last.negative_modes < 0 ? "-" : (r.last.certified ? "yes" : "NO"), r.cpu_seconds,
               r.settled ? "" : ("  ! " + r.message).c_str());
   std::fflush(stdout);
@@ -143,7 +145,7 @@ void run(const RunOptions& opt) {
                 : scene.solver.kind != SolverKind::lbfgs ? "explicit"
                 : ("lbfgs (" + std::string(lbfgs_library_name(scene.solver.lbfgs_library)) + ")").c_str(),
                 path.c_str(), first_step > 0 ? fmt::format(" (resumed at step {})", first_step).c_str() : "");
-    print_header();
+    print_header(scene.solver.residual_norm);
   }
   const auto start = std::chrono::steady_clock::now();
   double cpu_total = 0.0;
@@ -186,7 +188,7 @@ void run(const RunOptions& opt) {
     file->append_step(row);
     file->write_snapshot(k + 1, state, {{"pressure", pressures[k]}, {"step", double(k)}, {"phi", report.observed.phi}});
     if (pacer.due(CheckpointPacer::Clock::now())) checkpoint();
-    if (!opt.quiet) print_row(report);
+    if (!opt.quiet) print_row(report, scene.solver.residual_norm);
     const bool more = k + 1 < static_cast<int>(pressures.size());
     if (more && (g_stop_requested || (opt.stop_after > 0 && k + 1 - first_step >= opt.stop_after))) {
       file->commit();
