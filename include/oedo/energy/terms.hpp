@@ -36,7 +36,7 @@ enum class CoreLoop { branching, branchless };
 /// touch, or when the list is short enough for the predictor to learn its pattern between
 /// evaluations. Measured on this project's machine (AMD Zen 5; bench/README.md, session 25): near
 /// jamming (62 % touching) the branching loop is 1.14x faster over whole solves at 21000
-/// candidates, even at 42000 and 1.33x slower at 84000; over one 84000-candidate list, per
+/// candidates (N = 4000), even at N = 8000 (about 42000) and 1.33x slower at 84000 (N = 16000); over one 84000-candidate list, per
 /// candidate, the branchless loop is faster from 23 % to 83 % touching and slower at 12 % and 93 %.
 inline constexpr std::size_t kBranchlessCandidates = 40000;
 inline CoreLoop core_loop_for(std::size_t candidates, int touching) {
