@@ -80,6 +80,10 @@ target_link_libraries(bench_newton PRIVATE oedo_core CLI11::CLI11)
 add_executable(bench_first_pass bench/bench_first_pass.cpp)
 target_link_libraries(bench_first_pass PRIVATE oedo_core CLI11::CLI11)
 # The kernel benchmark times the Newton solver's private CHOLMOD wrapper too.
+add_executable(bench_krylov bench/bench_krylov.cpp)
+target_include_directories(bench_krylov PRIVATE src)
+target_link_libraries(bench_krylov PRIVATE oedo_core CLI11::CLI11)
+
 add_executable(bench_kernels bench/bench_kernels.cpp)
 target_include_directories(bench_kernels PRIVATE src)
 target_link_libraries(bench_kernels PRIVATE oedo_core CLI11::CLI11)

@@ -18,14 +18,12 @@
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/heap_tuning.hpp"
+#include "timing.hpp"
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using oedo::bench::median;
+
 
 struct Outcome {
   double cpu = 0.0, wall = 0.0, worst_residual = 0.0, final_phi = 0.0;

@@ -1,5 +1,5 @@
 // Benchmark of a pressure step's first pass (the new pressure, before any bond changes) under
-// different solver settings, on identical starts: from each chosen snapshot of an `oedo run`
+// different solver (or model) settings, on identical starts: from each chosen snapshot of an `oedo run`
 // output, the first pass of the next pressure, once per variant, the variants in turn. A whole run
 // cannot tell two settings apart: each changes the path, and one heavy step on one path outweighs
 // everything else (session 19: 48.7-165 s of later steps over seeds and settings). Here every
@@ -16,8 +16,11 @@
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/heap_tuning.hpp"
 #include "snapshot_list.hpp"
+#include "timing.hpp"
 
 namespace {
+
+using oedo::bench::median;
 
 /// "key=value,key=value" (empty: the stored scene as it is) applied to the stored scene.
 oedo::Scene with_variant(oedo::Scene scene, const std::string& variant) {
@@ -32,11 +35,6 @@ oedo::Scene with_variant(oedo::Scene scene, const std::string& variant) {
   return scene;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 }  // namespace
 
@@ -55,9 +53,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     const oedo::Scene stored = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
-    const oedo::Model model = oedo::Model::from_scene(stored);
+    // A variant may change the model (core, bonds) as well as the solver, hence a model each.
     std::vector<oedo::Scene> scenes;
-    for (const std::string& v : variants) scenes.push_back(with_variant(stored, v));
+    std::vector<oedo::Model> models;
+    for (const std::string& v : variants) {
+      scenes.push_back(with_variant(stored, v));
+      models.push_back(oedo::Model::from_scene(scenes.back()));
+    }
     const int n = static_cast<int>(variants.size());
     std::printf("# blas: %s\n", oedo::blas_description().c_str());
     for (int v = 0; v < n; ++v) std::printf("# variant %d: %s\n", v, variants[v].empty() ? "(stored scene)" : variants[v].c_str());
@@ -76,7 +78,7 @@ int main(int argc, char** argv) {
       for (int v = 0; v < n; ++v) {
         oedo::State state = start;
         oedo::MinimizeSummary first;
-        oedo::equilibrate(state, model, p, scenes[v].solver, {},
+        oedo::equilibrate(state, models[v], p, scenes[v].solver, {},
                           [&](const oedo::PassReport& pass) { first = pass.minimization; });
         total[v] += first.seconds;
         if (v == 0) reference = first.seconds;

@@ -22,25 +22,14 @@
 #include "oedo/solve/newton.hpp"
 #include "solve/cholmod_wrap.hpp"
 #include "snapshot_list.hpp"
+#include "timing.hpp"
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using oedo::bench::median;
+using oedo::bench::time_median;
 
-/// Median wall time of f over `repeat` runs [s].
-double time_median(int repeat, const std::function<void()>& f) {
-  std::vector<double> t;
-  for (int r = 0; r < repeat; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return median(t);
-}
+
 
 struct Row {
   std::string label;

@@ -118,6 +118,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   NewtonOptions o;
   o.tolerance = solver.tolerance;
   o.barrier_duals = solver.barrier_duals;
+  o.linear = solver.newton_linear;
   o.count_zero_modes = false;  // counted once, after the pass that changed nothing (equilibrate)
   if (progress.listening()) {
     o.on_accept = [&](const State& now, const Evaluation& ev) {

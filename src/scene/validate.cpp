@@ -172,12 +172,17 @@ void check_initial(const Scene& s) {
 }
 
 void check_solver(const Scene& s) {
+  // A key that one solver alone reads, set away from its default under another.
+  auto only_for = [&](const char* key, SolverKind reader, const char* reader_word, const char* default_word) {
+    const auto word = [&](const char* k) { return std::get<std::string>(find_parameter(k)->get(s)); };
+    if (s.solver.kind != reader && word(key) != default_word)
+      fail(std::string(key) + " = " + word(key) + ": only solver.kind = " + reader_word +
+           " reads it, not solver.kind = " + word("solver.kind") + " (use " + key + " = " + default_word + ")");
+  };
   // Newton's stop rule also weighs each dof's round-off floor, component by component; a mean
   // over spheres has no such floor, so only L-BFGS offers it.
-  if (s.solver.residual_norm != ResidualNorm::max && s.solver.kind != SolverKind::lbfgs)
-    fail("solver.residual_norm = " + std::get<std::string>(find_parameter("solver.residual_norm")->get(s)) +
-         ": only solver.kind = lbfgs reads it, not solver.kind = " +
-         std::get<std::string>(find_parameter("solver.kind")->get(s)) + " (use solver.residual_norm = max)");
+  only_for("solver.residual_norm", SolverKind::lbfgs, "lbfgs", "max");
+  only_for("solver.newton_linear", SolverKind::newton, "newton", "cholmod");
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "certification.hpp"
 #include "cholmod_wrap.hpp"
 #include "roundoff_floor.hpp"
+#include "shifted_cg.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
 
@@ -201,6 +202,12 @@ class Solver {
   Outcome choose_step(const System& sys, bool fit_radius, Eigen::VectorXd& p, double& length);
   bool escape_saddle(const Eigen::VectorXd& direction);
   double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
+  enum class Solve { ok, not_positive_definite, failed };
+  /// x = (H + mu D)^-1 rhs on sys's unpinned dofs (NewtonOptions::linear). `refactor` false: with
+  /// CHOLMOD, reuse the last factorization (of the same mu).
+  Solve solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor, Eigen::VectorXd& x,
+                      std::string& error);
+  bool direct() const { return opt_.linear == NewtonLinear::cholmod; }
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
   /// step: the Newton step of which the accepted trial took a fraction (nullptr: a saddle escape).
@@ -358,7 +365,7 @@ Solver::Outcome Solver::newton_step() {
   sys.len = dof_lengths(state_, dofs_, model_.a);
   sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
                                 model_.k_c > 0.0 ? model_.k_c : model_.k);
-  if (matrix_.update_pattern(sys.h, group_, reserved_)) {
+  if (direct() && matrix_.update_pattern(sys.h, group_, reserved_)) {
     ++statistics.analyses;
     if (!factor_.analyze(matrix_.get())) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
   }
@@ -406,7 +413,7 @@ Solver::Outcome Solver::newton_step() {
           !same_pattern(other.h, sys.h)) {
         // Factor on the union of both patterns, so that sys still fits if this step is refused.
         const Eigen::SparseMatrix<double> both = other.h + 0.0 * sys.h;
-        if (matrix_.update_pattern(both, group_, reserved_)) {
+        if (direct() && matrix_.update_pattern(both, group_, reserved_)) {
           ++statistics.analyses;
           if (!factor_.analyze(matrix_.get()))
             return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
@@ -524,19 +531,16 @@ Solver::Outcome Solver::choose_step(const System& sys, bool fit_radius, Eigen::V
   double best_mu = 0.0, best_length = 0.0;
   auto inside = [&](double guess) { return guess > lo && guess < hi && std::isfinite(guess); };
   for (int trial = 0; (trial < kShiftTrials || !have) && mu <= opt_.max_shift; ++trial) {
-    matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
-    ++statistics.factorizations;
-    const detail::FactorStatus status = factor_.factorize(matrix_.get());
-    if (status == detail::FactorStatus::fatal)
-      return {true, Termination::failure,
-              fmt::format("CHOLMOD factorization failed (status {})", common_.get()->status)};
-    if (status != detail::FactorStatus::ok) {
+    Eigen::VectorXd step;
+    std::string error;
+    const Solve status = solve_shifted(sys, mu, sys.rhs, true, step, error);
+    if (status == Solve::failed) return {true, Termination::failure, error};
+    if (status == Solve::not_positive_definite) {
       ++statistics.not_positive_definite;
       lo = mu;
       mu = std::isfinite(hi) ? std::sqrt(lo * hi) : std::max(10.0 * mu, opt_.indefinite_shift);
       continue;
     }
-    const Eigen::VectorXd step = factor_.solve(sys.rhs);
     if (step.size() != n_ || !step.allFinite())
       return {true, Termination::failure, fmt::format("non-finite Newton step (shift mu {:.3g})", mu)};
     const double l = step_length(step, sys.len);
@@ -589,13 +593,41 @@ double Solver::shift_for_length(const Eigen::VectorXd& p, const System& sys, dou
                                 double target) {
   // Newton's method on 1 / |p(mu)| (Hebden, More-Sorensen), exact when one mode or a free dof
   // dominates the step: dp/dmu = -(H + mu D)^-1 D p. The 2-norm stands in for the max-norm.
-  const Eigen::VectorXd q = factor_.solve(p.cwiseProduct(sys.diag));
+  Eigen::VectorXd q;
+  std::string error;
+  if (solve_shifted(sys, mu, p.cwiseProduct(sys.diag), false, q, error) != Solve::ok) return -1.0;
   const Eigen::VectorXd mp = p.cwiseProduct(sys.len);
   const double norm = mp.norm();
   if (q.size() != n_ || !(norm > 0.0)) return -1.0;
   const double goal = 0.9 * target * norm / length;
   const double slope = mp.dot(q.cwiseProduct(sys.len)) / (norm * norm * norm);
   return slope > 0.0 ? mu + (1.0 / goal - 1.0 / norm) / slope : -1.0;
+}
+
+Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor,
+                                   Eigen::VectorXd& x, std::string& error) {
+  if (direct()) {
+    if (refactor) {
+      matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
+      ++statistics.factorizations;
+      const detail::FactorStatus status = factor_.factorize(matrix_.get());
+      if (status == detail::FactorStatus::fatal) {
+        error = fmt::format("CHOLMOD factorization failed (status {})", common_.get()->status);
+        return Solve::failed;
+      }
+      if (status != detail::FactorStatus::ok) return Solve::not_positive_definite;
+    }
+    x = factor_.solve(rhs);
+    return Solve::ok;
+  }
+  // Inexact far from the minimum, tighter as it converges; never below what the products with H
+  // resolve.
+  const double tolerance = std::clamp(std::sqrt(res_.relative), 1e-12, opt_.cg_forcing);
+  ++statistics.cg_solves;
+  const detail::CgOutcome out =
+      detail::shifted_cg(sys.h, mu * sys.diag, sys.pinned, rhs, tolerance, opt_.cg_max_iterations, x);
+  statistics.cg_iterations += out.iterations;
+  return out.stop == detail::CgStop::negative_curvature ? Solve::not_positive_definite : Solve::ok;
 }
 
 bool Solver::escape_saddle(const Eigen::VectorXd& direction) {

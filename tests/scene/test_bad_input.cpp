@@ -275,6 +275,14 @@ const BadInput bad_inputs[] = {
      Source::set,
      "solver.residual_norm=l2",
      {"solver.residual_norm = l2", "max|rms"}},
+    {"ConjugateGradientsWithLbfgs",
+     Source::overrides,
+     "solver.kind=lbfgs\nsolver.newton_linear=cg",
+     {"solver.newton_linear = cg", "solver.kind = lbfgs", "solver.kind = newton"}},
+    {"UnknownNewtonLinearSolver",
+     Source::set,
+     "solver.newton_linear=lu",
+     {"solver.newton_linear = lu", "cholmod|cg"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, BadInputTest, ::testing::ValuesIn(bad_inputs),

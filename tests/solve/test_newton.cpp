@@ -12,6 +12,7 @@
 #include "oedo/model/bond_pass.hpp"
 #include "oedo/solve/newton.hpp"
 #include "support/random_cluster.hpp"
+#include "support/small_sediment.hpp"
 
 namespace oedo {
 namespace {
@@ -139,6 +140,77 @@ INSTANTIATE_TEST_SUITE_P(Loadings, NewtonRandomCluster,
                          ::testing::Values(ClusterCase{"piston", LoadingModel::piston, BoxMode::fixed, 0.1},
                                            ClusterCase{"piston_high", LoadingModel::piston, BoxMode::fixed, 3.0}),
                          [](const ::testing::TestParamInfo<ClusterCase>& info) { return info.param.name; });
+
+TEST(Newton, ConjugateGradientStepsReachTheMinimumTheFactorizationReaches) {
+  // NewtonOptions::linear = cg: inexact steps from conjugate gradients, no factorization but the
+  // certification's; the same stop rule, so the same certified minimum from the same start.
+  const Model m = make_model(LoadingModel::piston, BondMode::permanent, BoxMode::fixed);
+  NewtonOptions cg;
+  cg.linear = NewtonLinear::cg;
+  for (const double p : {0.1, 3.0}) {
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+      State direct = testing::random_cluster(seed, m), inexact = direct;
+      const DofMap dofs = DofMap::build(direct, m);
+      const Enthalpy enthalpy(m, p * m.P_o);
+      NewtonStatistics direct_stats, cg_stats;
+      const MinimizeSummary a = minimize_newton(direct, dofs, enthalpy, NewtonOptions{}, &direct_stats);
+      const MinimizeSummary b = minimize_newton(inexact, dofs, enthalpy, cg, &cg_stats);
+      SCOPED_TRACE("P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+      expect_certified_minimum(a);
+      expect_certified_minimum(b);
+      EXPECT_GT(direct_stats.factorizations, 0);
+      EXPECT_EQ(direct_stats.cg_solves, 0);
+      EXPECT_EQ(cg_stats.factorizations, 0);
+      EXPECT_GT(cg_stats.cg_solves, 0);
+      EXPECT_GE(cg_stats.cg_iterations, cg_stats.cg_solves - cg_stats.not_positive_definite);
+      EXPECT_NEAR(b.enthalpy, a.enthalpy, 1e-10 * std::abs(a.enthalpy));
+      // No positions compared: these clusters are floppy (zero modes beyond the three
+      // translations), so their minima form families; the next test compares an isolated one.
+      std::printf("[ newton ] cg, P/P_o %.1f seed %d: %d iterations (factorizations: %d), %d CG solves, %ld CG "
+                  "iterations\n",
+                  p, static_cast<int>(seed), b.iterations, a.iterations, cg_stats.cg_solves, cg_stats.cg_iterations);
+    }
+  }
+}
+
+TEST(Newton, ConjugateGradientStepsReturnToAnIsolatedMinimum) {
+  // A bonded sediment is rigid: its certified minimum has the three translations as its only zero
+  // modes. Perturbed, Newton must find it again, the same point with either linear solver (the
+  // pinned translations keep the perturbation's lateral shift alike in both).
+  testing::SmallSediment sediment = testing::small_sediment();
+  const Model& m = sediment.model;
+  const DofMap dofs = DofMap::build(sediment.state, m);
+  const Enthalpy enthalpy(m, 0.01 * m.P_o);
+  NewtonOptions options;
+  options.count_zero_modes = true;
+  const MinimizeSummary first = minimize_newton(sediment.state, dofs, enthalpy, options);
+  expect_certified_minimum(first);
+  ASSERT_EQ(first.zero_modes, 3) << "not isolated: " << first.message;
+  State direct = sediment.state;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> jitter(-1e-3, 1e-3);
+  for (auto& x : direct.position) x += Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+  State inexact = direct;
+  const MinimizeSummary a = minimize_newton(direct, dofs, enthalpy, options);
+  options.linear = NewtonLinear::cg;
+  NewtonStatistics stats;
+  const MinimizeSummary b = minimize_newton(inexact, dofs, enthalpy, options, &stats);
+  expect_certified_minimum(a);
+  expect_certified_minimum(b);
+  EXPECT_EQ(b.zero_modes, 3);
+  EXPECT_EQ(stats.factorizations, 0);
+  EXPECT_GT(stats.cg_solves, 0);
+  double apart = 0.0;
+  for (int i = 0; i < direct.size(); ++i) apart = std::max(apart, (inexact.position[i] - direct.position[i]).norm());
+  // They agree to 5.6e-6 of the perturbation's 1e-3 at tolerances 1e-10 to 1e-13 alike (measured):
+  // a soft direction that the forces, at their round-off, pin down no better. Another minimum
+  // would be the perturbation's size away.
+  EXPECT_LT(apart, 1e-5);
+  EXPECT_NEAR(b.enthalpy, a.enthalpy, 1e-12 * std::abs(a.enthalpy));
+  std::printf("[ newton ] cg back to the sediment's minimum: %d iterations (factorizations: %d), %d CG solves, %ld CG "
+              "iterations, largest distance %.2g\n",
+              b.iterations, a.iterations, stats.cg_solves, stats.cg_iterations, apart);
+}
 
 TEST(Newton, ContactAtTheKinkDoesNotStallTheTrustRegion) {
   // Regression: this cluster's minimum has pair contacts at delta ~ 0, where the core law is only

@@ -18,6 +18,9 @@ enum class LbfgsLibrary { lbfgspp, nlopt, oedo };
 /// Which size of the residual forces the stop rule reads (solver.residual_norm): the largest
 /// sphere's, or their root mean square (|F|_2 / sqrt(N), the 2-norm other codes stop on).
 enum class ResidualNorm { max, rms };
+/// How Newton solves its shifted systems (solver.newton_linear): a sparse Cholesky factorization,
+/// or conjugate gradients to a relative residual that tightens as the minimization converges.
+enum class NewtonLinear { cholmod, cg };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {
@@ -116,6 +119,9 @@ struct Scene {
     /// newton: primal-dual curvature for contacts in the hard-limit barrier (NewtonOptions::
     /// barrier_duals); false repeats the paths of builds before it.
     bool barrier_duals = true;
+    /// newton: the linear solver of each step. cg costs about N per iteration where a factorization
+    /// of the dense slab costs about N^1.4, but needs more Newton iterations (bench/README.md).
+    NewtonLinear newton_linear = NewtonLinear::cholmod;
     double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring
     double explicit_move_cap = 0.05;       ///< largest translation per step [2a] (a/10)
     double explicit_stop_displacement = 0.005;  ///< [2a] (a/100)

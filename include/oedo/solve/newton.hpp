@@ -20,6 +20,7 @@
 #include "oedo/energy/dof_map.hpp"
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/model/state.hpp"
+#include "oedo/scene/scene.hpp"
 #include "oedo/solve/summary.hpp"
 
 namespace oedo {
@@ -92,6 +93,16 @@ struct NewtonOptions {
   /// The estimate stays within this factor of the contact's present barrier force.
   static constexpr double kBarrierDualSpread = 1e10;
 
+  /// How each shifted system is solved: CHOLMOD's factorization, or conjugate gradients
+  /// (src/solve/shifted_cg.hpp) to a relative residual of min(cg_forcing, sqrt(relative residual
+  /// of the state)), so that the steps are inexact far from the minimum and tighten as it
+  /// converges (an inexact Newton method, Dembo-Eisenstat-Steihaug). A direction of non-positive
+  /// curvature counts as a failed factorization (the shift grows); at cg_max_iterations the last
+  /// iterate is the step. The certification of the minimum stays a factorization.
+  NewtonLinear linear = NewtonLinear::cholmod;
+  double cg_forcing = 1e-2;
+  int cg_max_iterations = 20000;
+
   /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
   /// count as zero modes, below -certify_shift as negative modes, with D_ii = max(|H_ii|,
   /// certify_floor * median |H_jj|): relative to each dof's own stiffness, except dofs stiff only at
@@ -143,7 +154,9 @@ struct NewtonOptions {
 /// Counters of one minimize_newton call, beyond what MinimizeSummary carries.
 struct NewtonStatistics {
   int factorizations = 0;      ///< numeric Cholesky factorizations (successful or not)
-  int not_positive_definite = 0;  ///< of those, how many CHOLMOD found not positive definite
+  int not_positive_definite = 0;  ///< of those (or of the CG solves), how many were not positive definite
+  int cg_solves = 0;           ///< with NewtonLinear::cg: shifted systems solved by conjugate gradients
+  long cg_iterations = 0;      ///< their iterations (products with H) in all
   int analyses = 0;            ///< symbolic analyses (one per distinct sparsity pattern met)
   int rejected_steps = 0;      ///< trials refused by the ratio / residual test
   int infeasible_trials = 0;   ///< trials past the hard limit, halved instead
