@@ -98,11 +98,14 @@ void measure(int snapshot, const oedo::State& state, const oedo::Model& model, d
   });
   Matrix full = upper.selfadjointView<Eigen::Upper>();
   Eigen::VectorXd x = rhs;
-  const double matvec = time_median(repeat, [&] { x = full * rhs; });
-  std::printf("snapshot %d: N %zu, %d dofs, P/P_o next %.4g, nnz(H) %ld (full), H x %.3f ms, analysis %.2f ms, "
-              "nnz(L) %.0f\n",
+  const double matvec = time_median(repeat, [&] { x.noalias() = full * rhs; });
+  // shifted_cg's product, from the upper triangle Newton assembles.
+  const double upper_matvec =
+      time_median(repeat, [&] { x.noalias() = upper.selfadjointView<Eigen::Upper>() * rhs; });
+  std::printf("snapshot %d: N %zu, %d dofs, P/P_o next %.4g, nnz(H) %ld (full), H x %.3f ms (from the upper "
+              "triangle %.3f ms), analysis %.2f ms, nnz(L) %.0f, factorization %.3g flop\n",
               snapshot, state.position.size(), dofs.size, p_next, static_cast<long>(full.nonZeros()), 1e3 * matvec,
-              1e3 * analyse, static_cast<double>(common.get()->lnz));
+              1e3 * upper_matvec, 1e3 * analyse, static_cast<double>(common.get()->lnz), common.get()->fl);
   for (const double mu : shifts) {
     matrix.fill(upper, Eigen::VectorXd(), none, mu * d);
     oedo::detail::FactorStatus status{};

@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
   app.add_option("--initial-shift", initial_shift, "NewtonOptions::initial_shift")->capture_default_str();
   bool undamped_retry = defaults.undamped_retry;
   app.add_option("--undamped-retry", undamped_retry, "NewtonOptions::undamped_retry")->capture_default_str();
+  std::string linear = "cholmod";
+  app.add_option("--linear", linear, "NewtonOptions::linear: cholmod | cg | auto (solver.newton_linear)")
+      ->check(CLI::IsMember({"cholmod", "cg", "auto"}))
+      ->capture_default_str();
   int threads = 0;
   app.add_option("--threads", threads,
                  "threads of the bond and core terms (solver.threads; 0 = the stored scene's, which a resumed run "
@@ -68,6 +72,9 @@ int main(int argc, char** argv) {
     std::printf("# blas: %s\n", oedo::blas_description().c_str());
     std::printf("%-9s %10s %6s %6s %7s %7s %6s %6s %7s %7s %9s %9s  %s\n", "snapshot", "P/P_o", "dofs", "iter",
                 "factor", "not_pd", "anal", "evals", "infeas", "undamp", "cpu[s]", "wall[s]", "outcome");
+    if (linear != "cholmod")
+      std::printf("# --linear %s: the factor column counts CG solves too, the line after each row their iterations\n",
+                  linear.c_str());
     // Each start needs the next snapshot's pressure, so the last snapshot cannot start, unless it
     // keeps its own.
     const int next = own_pressure ? 0 : 1;
@@ -85,14 +92,21 @@ int main(int argc, char** argv) {
       options.barrier_duals = barrier_duals;
       options.undamped_retry = undamped_retry;
       options.initial_shift = initial_shift;
+      options.linear = linear == "cg"     ? oedo::NewtonLinear::cg
+                       : linear == "auto" ? oedo::NewtonLinear::automatic
+                                          : oedo::NewtonLinear::cholmod;
       oedo::NewtonStatistics stats;
       const double t0 = seconds(CLOCK_PROCESS_CPUTIME_ID), w0 = seconds(CLOCK_MONOTONIC);
       const oedo::MinimizeSummary s = oedo::minimize_newton(state, dofs, enthalpy, options, &stats);
       const double cpu = seconds(CLOCK_PROCESS_CPUTIME_ID) - t0, wall = seconds(CLOCK_MONOTONIC) - w0;
       std::printf("%-9d %10.4g %6d %6d %7d %7d %6d %6d %7d %7d %9.3f %9.3f  %s\n", k, p, dofs.size, s.iterations,
-                  stats.factorizations, stats.not_positive_definite, stats.analyses, s.evaluations,
+                  stats.factorizations + stats.cg_solves, stats.not_positive_definite, stats.analyses, s.evaluations,
                   stats.infeasible_trials, stats.undamped_retries, cpu, wall,
                   s.message.substr(0, s.message.find(';')).c_str());
+      if (stats.cg_solves > 0)
+        std::printf("#   cg: %d solves, %ld iterations (%.0f per solve)%s\n", stats.cg_solves, stats.cg_iterations,
+                    static_cast<double>(stats.cg_iterations) / stats.cg_solves,
+                    stats.cg_fallbacks ? ", then factorizations" : "");
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

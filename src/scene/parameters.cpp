@@ -396,9 +396,10 @@ std::vector<Parameter> make_registry() {
       "newton: each contact in the hard-limit barrier learns the force it will bear, so that steps land short "
       "of the limit (the minimum is the same; false = the paths of builds before session 8)"));
   r.push_back(choice(
-      "solver.newton_linear", [](auto& s) -> auto& { return s.solver.newton_linear; }, {"cholmod", "cg"},
-      "newton: each step's shifted system by a sparse Cholesky factorization (CHOLMOD) or by Jacobi-"
-      "preconditioned conjugate gradients (inexact steps, cost about linear in N)"));
+      "solver.newton_linear", [](auto& s) -> auto& { return s.solver.newton_linear; }, {"cholmod", "cg", "auto"},
+      "newton: each step's shifted system by a sparse Cholesky factorization (CHOLMOD), by Jacobi-"
+      "preconditioned conjugate gradients (inexact steps, cost about linear in N), or by conjugate gradients "
+      "until one solve costs about a factorization, then by factorizations for the rest of the minimization"));
   r.push_back(number(
       "solver.explicit_alpha_max", [](auto& s) -> auto& { return s.solver.explicit_alpha_max; }, "1/k",
       "explicit: stability cap on the step coefficient alpha; 0 = from the stiffest spring", closed(0, 1e6)));

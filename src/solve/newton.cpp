@@ -207,7 +207,11 @@ class Solver {
   /// CHOLMOD, reuse the last factorization (of the same mu).
   Solve solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor, Eigen::VectorXd& x,
                       std::string& error);
-  bool direct() const { return opt_.linear == NewtonLinear::cholmod; }
+  /// Whether the symbolic analysis is needed: for CHOLMOD, and for the automatic choice's cap and
+  /// its fall-back.
+  bool analyses() const { return opt_.linear != NewtonLinear::cg; }
+  /// After an analysis: the CG iterations that cost about one factorization of this pattern.
+  void set_cg_cap(const Eigen::SparseMatrix<double>& h);
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
   /// step: the Newton step of which the accepted trial took a fraction (nullptr: a saddle escape).
@@ -245,6 +249,10 @@ class Solver {
   Eigen::VectorXd measured_floor_;  ///< noise_factor times the measured rounding, once measured
   bool floor_measured_ = false;
   double mu_ = 0.0, radius_ = 0.0;
+  bool cg_now_ = opt_.linear != NewtonLinear::cholmod;  ///< the next solve by CG (automatic: until its cap)
+  bool last_by_cg_ = false;
+  int cg_cap_ = opt_.cg_max_iterations;
+  int capped_in_a_row_ = 0;
   int iterations_ = 0, evaluations_ = 0;
   double t0_ = cpu_seconds();
   Inertia inertia_;
@@ -365,9 +373,10 @@ Solver::Outcome Solver::newton_step() {
   sys.len = dof_lengths(state_, dofs_, model_.a);
   sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
                                 model_.k_c > 0.0 ? model_.k_c : model_.k);
-  if (direct() && matrix_.update_pattern(sys.h, group_, reserved_)) {
+  if (analyses() && matrix_.update_pattern(sys.h, group_, reserved_)) {
     ++statistics.analyses;
     if (!factor_.analyze(matrix_.get())) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
+    set_cg_cap(sys.h);
   }
   sys.rhs = -ev_.gradient;
   for (int k = 0; k < n_; ++k)
@@ -413,10 +422,11 @@ Solver::Outcome Solver::newton_step() {
           !same_pattern(other.h, sys.h)) {
         // Factor on the union of both patterns, so that sys still fits if this step is refused.
         const Eigen::SparseMatrix<double> both = other.h + 0.0 * sys.h;
-        if (direct() && matrix_.update_pattern(both, group_, reserved_)) {
+        if (analyses() && matrix_.update_pattern(both, group_, reserved_)) {
           ++statistics.analyses;
           if (!factor_.analyze(matrix_.get()))
             return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
+          set_cg_cap(both);
         }
         other.pinned = sys.pinned;
         other.len = sys.len;
@@ -606,7 +616,13 @@ double Solver::shift_for_length(const Eigen::VectorXd& p, const System& sys, dou
 
 Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor,
                                    Eigen::VectorXd& x, std::string& error) {
-  if (direct()) {
+  // refactor = false repeats the last solve's route (shift_for_length: the same matrix).
+  const bool by_cg = refactor ? cg_now_ : last_by_cg_;
+  // After a capped solve the automatic choice does not pay for a second one to refine a shift.
+  if (!refactor && by_cg && opt_.linear == NewtonLinear::automatic && capped_in_a_row_ > 0)
+    return Solve::not_positive_definite;
+  last_by_cg_ = by_cg;
+  if (!by_cg) {
     if (refactor) {
       matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
       ++statistics.factorizations;
@@ -624,10 +640,26 @@ Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::V
   // resolve.
   const double tolerance = std::clamp(std::sqrt(res_.relative), 1e-12, opt_.cg_forcing);
   ++statistics.cg_solves;
-  const detail::CgOutcome out =
-      detail::shifted_cg(sys.h, mu * sys.diag, sys.pinned, rhs, tolerance, opt_.cg_max_iterations, x);
+  const detail::CgOutcome out = detail::shifted_cg(sys.h, mu * sys.diag, sys.pinned, rhs, tolerance, cg_cap_, x);
   statistics.cg_iterations += out.iterations;
-  return out.stop == detail::CgStop::negative_curvature ? Solve::not_positive_definite : Solve::ok;
+  if (out.stop == detail::CgStop::negative_curvature) return Solve::not_positive_definite;
+  if (opt_.linear == NewtonLinear::automatic && refactor) {
+    // A capped solve cost about a factorization and its iterate is the step. Two in a row: the
+    // systems have turned stiff (a dense packing, a converging pass), and factorizations go on.
+    capped_in_a_row_ = out.stop == detail::CgStop::iteration_cap ? capped_in_a_row_ + 1 : 0;
+    if (capped_in_a_row_ >= NewtonOptions::kCappedSolvesBeforeFactorizing) {
+      cg_now_ = false;
+      statistics.cg_fallbacks = 1;
+    }
+  }
+  return Solve::ok;
+}
+
+void Solver::set_cg_cap(const Eigen::SparseMatrix<double>& h) {
+  if (opt_.linear != NewtonLinear::automatic) return;
+  const double product = 2.0 * (2.0 * static_cast<double>(h.nonZeros()) - n_);  // flops of H x, full H
+  const double cap = common_.get()->fl / (NewtonOptions::kFactorizationSpeedup * std::max(product, 1.0));
+  cg_cap_ = static_cast<int>(std::clamp(cap, double(NewtonOptions::kMinimumCgCap), double(opt_.cg_max_iterations)));
 }
 
 bool Solver::escape_saddle(const Eigen::VectorXd& direction) {

@@ -38,7 +38,7 @@ bool NewtonOptions::is_valid(std::string* message) const {
   if (noise_shifts < 0 || noise_shifts > 100) return fail("noise_shifts", noise_shifts, "in [0, 100]");
   if (!(noise_factor >= 1.0 && noise_factor <= 1e3)) return fail("noise_factor", noise_factor, "in [1, 1e3]");
   if (!(cg_forcing > 0.0 && cg_forcing < 1.0)) return fail("cg_forcing", cg_forcing, "in (0, 1)");
-  if (cg_max_iterations < 1) return fail("cg_max_iterations", cg_max_iterations, ">= 1");
+  if (cg_max_iterations < kMinimumCgCap) return fail("cg_max_iterations", cg_max_iterations, ">= kMinimumCgCap (10)");
   return true;
 }
 

@@ -282,7 +282,7 @@ const BadInput bad_inputs[] = {
     {"UnknownNewtonLinearSolver",
      Source::set,
      "solver.newton_linear=lu",
-     {"solver.newton_linear = lu", "cholmod|cg"}},
+     {"solver.newton_linear = lu", "cholmod|cg|auto"}},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, BadInputTest, ::testing::ValuesIn(bad_inputs),

@@ -190,26 +190,48 @@ TEST(Newton, ConjugateGradientStepsReturnToAnIsolatedMinimum) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> jitter(-1e-3, 1e-3);
   for (auto& x : direct.position) x += Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
-  State inexact = direct;
+  const State start = direct;
   const MinimizeSummary a = minimize_newton(direct, dofs, enthalpy, options);
-  options.linear = NewtonLinear::cg;
-  NewtonStatistics stats;
-  const MinimizeSummary b = minimize_newton(inexact, dofs, enthalpy, options, &stats);
   expect_certified_minimum(a);
-  expect_certified_minimum(b);
-  EXPECT_EQ(b.zero_modes, 3);
-  EXPECT_EQ(stats.factorizations, 0);
-  EXPECT_GT(stats.cg_solves, 0);
-  double apart = 0.0;
-  for (int i = 0; i < direct.size(); ++i) apart = std::max(apart, (inexact.position[i] - direct.position[i]).norm());
-  // They agree to 5.6e-6 of the perturbation's 1e-3 at tolerances 1e-10 to 1e-13 alike (measured):
-  // a soft direction that the forces, at their round-off, pin down no better. Another minimum
-  // would be the perturbation's size away.
-  EXPECT_LT(apart, 1e-5);
-  EXPECT_NEAR(b.enthalpy, a.enthalpy, 1e-12 * std::abs(a.enthalpy));
-  std::printf("[ newton ] cg back to the sediment's minimum: %d iterations (factorizations: %d), %d CG solves, %ld CG "
-              "iterations, largest distance %.2g\n",
-              b.iterations, a.iterations, stats.cg_solves, stats.cg_iterations, apart);
+  for (const NewtonLinear linear : {NewtonLinear::cg, NewtonLinear::automatic}) {
+    const bool automatic = linear == NewtonLinear::automatic;
+    SCOPED_TRACE(automatic ? "automatic" : "cg");
+    State inexact = start;
+    options.linear = linear;
+    NewtonStatistics stats;
+    const MinimizeSummary b = minimize_newton(inexact, dofs, enthalpy, options, &stats);
+    expect_certified_minimum(b);
+    EXPECT_EQ(b.zero_modes, 3);
+    EXPECT_GT(stats.cg_solves, 0);
+    if (automatic) {
+      // 64 spheres: a factorization costs little, so CG meets its cap and hands over.
+      EXPECT_EQ(stats.cg_fallbacks, 1);
+      EXPECT_GT(stats.factorizations, 0);
+    } else {
+      EXPECT_EQ(stats.cg_fallbacks, 0);
+      EXPECT_EQ(stats.factorizations, 0);
+    }
+    double apart = 0.0;
+    for (int i = 0; i < direct.size(); ++i)
+      apart = std::max(apart, (inexact.position[i] - direct.position[i]).norm());
+    // The positions agree only to 5.6e-6 (cg) and 1.5e-4 (automatic) of the perturbation's 1e-3,
+    // at tolerances 1e-10 to 1e-13 alike (measured): the loose sediment has a direction so soft
+    // that forces at the tolerance leave it that free, and the enthalpy differs along it by rounding
+    // alone. So the enthalpy is the sharp test, the positions only rule out another basin.
+    EXPECT_LT(apart, 1e-3);
+    EXPECT_NEAR(b.enthalpy, a.enthalpy, 1e-14 * std::abs(a.enthalpy));
+    // And a second run repeats the first bit for bit.
+    State again = start;
+    minimize_newton(again, dofs, enthalpy, options);
+    for (int i = 0; i < direct.size(); ++i) {
+      ASSERT_EQ(again.position[i], inexact.position[i]) << "sphere " << i;
+      ASSERT_EQ(again.orientation[i].coeffs(), inexact.orientation[i].coeffs()) << "sphere " << i;
+    }
+    std::printf("[ newton ] %s back to the sediment's minimum: %d iterations (factorizations alone: %d), %d CG "
+                "solves, %ld CG iterations, %d factorizations, largest distance %.2g, enthalpies apart by %.2g\n",
+                automatic ? "auto" : "cg", b.iterations, a.iterations, stats.cg_solves, stats.cg_iterations,
+                stats.factorizations, apart, std::abs(b.enthalpy - a.enthalpy) / std::abs(a.enthalpy));
+  }
 }
 
 TEST(Newton, ContactAtTheKinkDoesNotStallTheTrustRegion) {

@@ -19,8 +19,10 @@ enum class LbfgsLibrary { lbfgspp, nlopt, oedo };
 /// sphere's, or their root mean square (|F|_2 / sqrt(N), the 2-norm other codes stop on).
 enum class ResidualNorm { max, rms };
 /// How Newton solves its shifted systems (solver.newton_linear): a sparse Cholesky factorization,
-/// or conjugate gradients to a relative residual that tightens as the minimization converges.
-enum class NewtonLinear { cholmod, cg };
+/// conjugate gradients to a relative residual that tightens as the minimization converges, or
+/// conjugate gradients until they cost about a factorization, then factorizations for the rest of
+/// the minimization.
+enum class NewtonLinear { cholmod, cg, automatic };
 enum class InitialKind { sediment, random, two_spheres, tetrahedron, column, file };
 
 struct Scene {

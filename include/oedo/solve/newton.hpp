@@ -99,9 +99,18 @@ struct NewtonOptions {
   /// converges (an inexact Newton method, Dembo-Eisenstat-Steihaug). A direction of non-positive
   /// curvature counts as a failed factorization (the shift grows); at cg_max_iterations the last
   /// iterate is the step. The certification of the minimum stays a factorization.
+  /// NewtonLinear::automatic: CG, its iterations capped at what a factorization would cost
+  /// (CHOLMOD's flop count over kFactorizationSpeedup times a product with H, which costs 2 nnz(H)
+  /// flops); a solve that reaches the cap gives its iterate as the step, and after
+  /// kCappedSolvesBeforeFactorizing such solves in a row the minimization goes on with
+  /// factorizations. The speedup is a factorization's flop rate over the product's, on this
+  /// machine 4.0 at N = 500 and 6.8 at N = 4000 (bench_krylov, bench_kernels; bench/README.md).
   NewtonLinear linear = NewtonLinear::cholmod;
   double cg_forcing = 1e-2;
   int cg_max_iterations = 20000;
+  static constexpr double kFactorizationSpeedup = 5.0;
+  static constexpr int kMinimumCgCap = 10;
+  static constexpr int kCappedSolvesBeforeFactorizing = 2;
 
   /// Certification threshold: eigenvalues of D^-1/2 H D^-1/2 in [-certify_shift, certify_shift)
   /// count as zero modes, below -certify_shift as negative modes, with D_ii = max(|H_ii|,
@@ -157,6 +166,7 @@ struct NewtonStatistics {
   int not_positive_definite = 0;  ///< of those (or of the CG solves), how many were not positive definite
   int cg_solves = 0;           ///< with NewtonLinear::cg: shifted systems solved by conjugate gradients
   long cg_iterations = 0;      ///< their iterations (products with H) in all
+  int cg_fallbacks = 0;        ///< NewtonLinear::automatic: 1 if CG reached its cap and factorizations took over
   int analyses = 0;            ///< symbolic analyses (one per distinct sparsity pattern met)
   int rejected_steps = 0;      ///< trials refused by the ratio / residual test
   int infeasible_trials = 0;   ///< trials past the hard limit, halved instead
