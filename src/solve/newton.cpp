@@ -202,9 +202,10 @@ class Solver {
   Outcome choose_step(const System& sys, bool fit_radius, Eigen::VectorXd& p, double& length);
   bool escape_saddle(const Eigen::VectorXd& direction);
   double shift_for_length(const Eigen::VectorXd& p, const System& sys, double mu, double length, double target);
-  enum class Solve { ok, not_positive_definite, failed };
-  /// x = (H + mu D)^-1 rhs on sys's unpinned dofs (NewtonOptions::linear). `refactor` false: with
-  /// CHOLMOD, reuse the last factorization (of the same mu).
+  enum class Solve { ok, not_positive_definite, skipped, failed };
+  /// x = (H + mu D)^-1 rhs on sys's unpinned dofs (NewtonOptions::linear: a factorization or CG).
+  /// `refactor` false: the same matrix as the last solve, by the same route (CHOLMOD: its
+  /// factorization again; the automatic choice skips it after a capped CG solve).
   Solve solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor, Eigen::VectorXd& x,
                       std::string& error);
   /// Whether the symbolic analysis is needed: for CHOLMOD, and for the automatic choice's cap and
@@ -616,11 +617,9 @@ double Solver::shift_for_length(const Eigen::VectorXd& p, const System& sys, dou
 
 Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor,
                                    Eigen::VectorXd& x, std::string& error) {
-  // refactor = false repeats the last solve's route (shift_for_length: the same matrix).
   const bool by_cg = refactor ? cg_now_ : last_by_cg_;
   // After a capped solve the automatic choice does not pay for a second one to refine a shift.
-  if (!refactor && by_cg && opt_.linear == NewtonLinear::automatic && capped_in_a_row_ > 0)
-    return Solve::not_positive_definite;
+  if (!refactor && by_cg && opt_.linear == NewtonLinear::automatic && capped_in_a_row_ > 0) return Solve::skipped;
   last_by_cg_ = by_cg;
   if (!by_cg) {
     if (refactor) {
