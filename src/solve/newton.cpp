@@ -639,7 +639,8 @@ Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::V
   // resolve.
   const double tolerance = std::clamp(std::sqrt(res_.relative), 1e-12, opt_.cg_forcing);
   ++statistics.cg_solves;
-  const detail::CgOutcome out = detail::shifted_cg(sys.h, mu * sys.diag, sys.pinned, rhs, tolerance, cg_cap_, x);
+  const detail::CgOutcome out = detail::shifted_cg(sys.h, mu * sys.diag, sys.pinned, rhs, tolerance, cg_cap_, x,
+                                                   enthalpy_.threads());
   statistics.cg_iterations += out.iterations;
   if (out.stop == detail::CgStop::negative_curvature) return Solve::not_positive_definite;
   if (opt_.linear == NewtonLinear::automatic && refactor) {

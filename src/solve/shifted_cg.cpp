@@ -9,7 +9,7 @@ namespace oedo::detail {
 
 CgOutcome shifted_cg(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& shift,
                      const std::vector<char>& pinned, const Eigen::VectorXd& b, double tolerance, int max_iterations,
-                     Eigen::VectorXd& x) {
+                     Eigen::VectorXd& x, int threads) {
   const Eigen::Index n = b.size();
   CgOutcome out;
   x = Eigen::VectorXd::Zero(n);
@@ -26,7 +26,19 @@ CgOutcome shifted_cg(const Eigen::SparseMatrix<double>& upper, const Eigen::Vect
     }
     inverse_diagonal[k] = 1.0 / a;
   }
+  Eigen::SparseMatrix<double, Eigen::RowMajor> rows;
+  if (threads > 1) rows = upper.selfadjointView<Eigen::Upper>();
   auto apply = [&](const Eigen::VectorXd& v, Eigen::VectorXd& av) {
+    if (threads > 1) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+      for (Eigen::Index r = 0; r < n; ++r) {
+        double sum = shift[r] * v[r];
+        for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(rows, r); it; ++it)
+          sum += it.value() * v[it.col()];
+        av[r] = pinned[r] ? 0.0 : sum;
+      }
+      return;
+    }
     av.noalias() = upper.selfadjointView<Eigen::Upper>() * v;
     av += shift.cwiseProduct(v);
     for (Eigen::Index k = 0; k < n; ++k)

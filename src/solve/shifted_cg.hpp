@@ -24,8 +24,11 @@ struct CgOutcome {
 /// A = H + diag(shift) on the unpinned dofs, H given by its upper triangle (`upper`, read through
 /// selfadjointView); pinned rows and columns are left out, x is 0 there (b must be too). x starts
 /// from 0, so every iterate before a stop lowers b'x - x'Ax/2 and is a descent direction.
+/// threads > 1: the products with H row by row on that many threads, from a full row-major copy
+/// (each row summed in one order, so a given thread count repeats its bits; one thread keeps the
+/// product from the upper triangle, which reads half the memory).
 CgOutcome shifted_cg(const Eigen::SparseMatrix<double>& upper, const Eigen::VectorXd& shift,
                      const std::vector<char>& pinned, const Eigen::VectorXd& b, double tolerance, int max_iterations,
-                     Eigen::VectorXd& x);
+                     Eigen::VectorXd& x, int threads = 1);
 
 }  // namespace oedo::detail

@@ -113,6 +113,26 @@ TEST(ShiftedCg, PinnedDofsStayZeroAndLeaveTheSystem) {
   for (int i = 0; i < m; ++i) EXPECT_NEAR(x[free[i]], want[i], 1e-9 * want.norm()) << "dof " << free[i];
 }
 
+TEST(ShiftedCg, ThreadsSolveTheSameSystemAndRepeatTheirBits) {
+  const int n = 400;
+  const Eigen::SparseMatrix<double> h = random_upper(n, 0.01, 13);
+  const Eigen::VectorXd shift = Eigen::VectorXd::Constant(n, 1e-3), b = random_vector(n, 14);
+  std::vector<char> pinned(n, 0);
+  pinned[17] = pinned[200] = 1;
+  Eigen::VectorXd rhs = b;
+  rhs[17] = rhs[200] = 0.0;
+  Eigen::VectorXd one;
+  ASSERT_EQ(shifted_cg(h, shift, pinned, rhs, 1e-13, 10000, one, 1).stop, CgStop::converged);
+  for (const int threads : {2, 3}) {
+    Eigen::VectorXd first, second;
+    ASSERT_EQ(shifted_cg(h, shift, pinned, rhs, 1e-13, 10000, first, threads).stop, CgStop::converged);
+    shifted_cg(h, shift, pinned, rhs, 1e-13, 10000, second, threads);
+    EXPECT_EQ(first, second) << threads << " threads";
+    EXPECT_EQ(first[17], 0.0);
+    EXPECT_LE((first - one).norm(), 1e-10 * one.norm()) << threads << " threads";
+  }
+}
+
 TEST(ShiftedCg, ReportsAnIndefiniteMatrixAsAFailedFactorizationWould) {
   const int n = 100;
   const Eigen::SparseMatrix<double> h = random_upper(n, 0.01, 9);
