@@ -122,7 +122,8 @@ struct Scene {
     /// barrier_duals); false repeats the paths of builds before it.
     bool barrier_duals = true;
     /// newton: the linear solver of each step. cg costs about N per iteration where a factorization
-    /// of the dense slab costs about N^1.4, but needs more Newton iterations (bench/README.md).
+    /// of the dense slab costs about N^1.4, but at high load the barrier's stiff contacts take it
+    /// to hundreds of CG iterations a solve; auto hands over to factorizations there (bench/README.md).
     NewtonLinear newton_linear = NewtonLinear::cholmod;
     double explicit_alpha_max = 0.0;       ///< stability cap on alpha; 0 = from the stiffest spring
     double explicit_move_cap = 0.05;       ///< largest translation per step [2a] (a/10)

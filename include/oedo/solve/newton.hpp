@@ -103,8 +103,9 @@ struct NewtonOptions {
   /// (CHOLMOD's flop count over kFactorizationSpeedup times a product with H, which costs 2 nnz(H)
   /// flops); a solve that reaches the cap gives its iterate as the step, and after
   /// kCappedSolvesBeforeFactorizing such solves in a row the minimization goes on with
-  /// factorizations. The speedup is a factorization's flop rate over the product's, on this
-  /// machine 4.0 at N = 500 and 6.8 at N = 4000 (bench_krylov, bench_kernels; bench/README.md).
+  /// factorizations. The speedup is a factorization's flop rate over a CG iteration's: on this
+  /// machine a factorization plus solve cost as much as 155 Jacobi CG iterations at N = 500 and 266
+  /// at N = 4000 (P/P_o = 1, bench_krylov), for 696 and 2033 times a product's flops: 4.5 and 7.6.
   NewtonLinear linear = NewtonLinear::cholmod;
   double cg_forcing = 1e-2;
   int cg_max_iterations = 20000;
@@ -164,7 +165,7 @@ struct NewtonOptions {
 struct NewtonStatistics {
   int factorizations = 0;      ///< numeric Cholesky factorizations (successful or not)
   int not_positive_definite = 0;  ///< of those (or of the CG solves), how many were not positive definite
-  int cg_solves = 0;           ///< with NewtonLinear::cg: shifted systems solved by conjugate gradients
+  int cg_solves = 0;           ///< NewtonLinear::cg or automatic: shifted systems solved by conjugate gradients
   long cg_iterations = 0;      ///< their iterations (products with H) in all
   int cg_fallbacks = 0;        ///< NewtonLinear::automatic: 1 if CG reached its cap and factorizations took over
   int analyses = 0;            ///< symbolic analyses (one per distinct sparsity pattern met)
