@@ -40,7 +40,7 @@ oedo::Scene with_variant(oedo::Scene scene, const std::string& variant) {
 
 int main(int argc, char** argv) {
   oedo::keep_freed_heap_memory();
-  CLI::App app{"oedo first-pass benchmark: a pressure step's first pass from stored states, per solver variant"};
+  CLI::App app{"oedo first-pass benchmark: a pressure step's first pass from stored states, per variant of the solver or model keys"};
   std::string from, snapshots = "1,20,40";
   std::vector<std::string> variants;
   app.add_option("--from", from, "an oedo run output")->required();
