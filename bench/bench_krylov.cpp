@@ -15,7 +15,6 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -33,14 +32,6 @@ namespace {
 using oedo::bench::median;
 using oedo::bench::time_median;
 using Matrix = Eigen::SparseMatrix<double>;
-
-std::vector<double> parse_doubles(const std::string& list) {
-  std::vector<double> out;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(std::stod(item));
-  return out;
-}
 
 /// D of the bench's system: |H_ii|, floored at a tenth of the median (a dof nothing resists yet).
 Eigen::VectorXd marquardt_like_diagonal(const Matrix& upper) {
@@ -133,22 +124,22 @@ void measure(int snapshot, const oedo::State& state, const oedo::Model& model, d
 int main(int argc, char** argv) {
   oedo::keep_freed_heap_memory();
   CLI::App app{"oedo Krylov benchmark: conjugate gradients against CHOLMOD on Newton's systems"};
-  std::string from, snapshots = "1,20,-2", shifts = "1e-2,1e-4,1e-6";
+  std::string from, snapshots = "1,20,-2";
+  std::vector<double> shifts{1e-2, 1e-4, 1e-6};
   int repeat = 3;
   app.add_option("--from", from, "an oedo run output")->required();
   app.add_option("--snapshots", snapshots, "comma-separated snapshot indices (not the last one)")
       ->capture_default_str();
-  app.add_option("--shifts", shifts, "comma-separated shifts mu of H + mu D")->capture_default_str();
+  app.add_option("--shifts", shifts, "comma-separated shifts mu of H + mu D")->delimiter(',')->capture_default_str();
   app.add_option("--repeat", repeat, "runs per solve (median reported)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::printf("# blas: %s\n", oedo::blas_description().c_str());
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
-    const std::vector<double> mus = parse_doubles(shifts);
     for (const int k : oedo::bench::parse_snapshot_list(snapshots, oedo::snapshot_count(from) - 1)) {
       const double p_next = oedo::read_snapshot_attributes(from, k + 1).at("pressure");
-      measure(k, oedo::read_snapshot(from, k), model, p_next, mus, repeat);
+      measure(k, oedo::read_snapshot(from, k), model, p_next, shifts, repeat);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_krylov: %s\n", e.what());
