@@ -12,6 +12,7 @@
 // Krylov iterations, and how each grows with N.
 //   bench_krylov --from compaction.h5 --snapshots 1,20,45 --shifts 1e-2,1e-4,1e-6
 #include <CLI/CLI.hpp>
+#include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 #include <cmath>
 #include <cstdio>
@@ -41,6 +42,62 @@ Eigen::VectorXd marquardt_like_diagonal(const Matrix& upper) {
   return d.cwiseMax(floor);
 }
 
+/// A preconditioner that holds the stiff couplings exactly: the Cholesky factor of H with every
+/// off-diagonal entry weaker than drop_threshold * sqrt(H_ii H_jj) removed and its magnitude added to
+/// both diagonals. Then M - H is a sum of positive semidefinite 2x2 blocks, M >= H > 0, and the
+/// preconditioned spectrum lies in (0, 1]: a pair held by the barrier, thousands of times stiffer
+/// than its neighbours, is solved by the factor, the weak rest by the iterations. The factor is of
+/// a sparser matrix than H, so cheaper than Newton's own when few couplings are stiff.
+class DroppedCholesky {
+ public:
+  static inline double drop_threshold = 0.1;
+  static inline double kept_fraction = 0.0, factor_nonzeros = 0.0;
+
+  DroppedCholesky() = default;
+  template <class M>
+  explicit DroppedCholesky(const M& full) { compute(full); }
+  template <class M>
+  DroppedCholesky& analyzePattern(const M&) { return *this; }
+  template <class M>
+  DroppedCholesky& factorize(const M& full) { return compute(full); }
+  template <class M>
+  DroppedCholesky& compute(const M& full) {
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(full.rows());
+    for (int j = 0; j < full.outerSize(); ++j)
+      for (typename M::InnerIterator it(full, j); it; ++it)
+        if (it.row() == j) diag[j] = it.value();
+    Eigen::VectorXd added = Eigen::VectorXd::Zero(full.rows());
+    std::vector<Eigen::Triplet<double>> kept;
+    long off = 0, keep = 0;
+    for (int j = 0; j < full.outerSize(); ++j)
+      for (typename M::InnerIterator it(full, j); it; ++it) {
+        const int i = static_cast<int>(it.row());
+        if (i > j) continue;
+        if (i == j) continue;
+        ++off;
+        if (std::abs(it.value()) >= drop_threshold * std::sqrt(diag[i] * diag[j])) {
+          kept.emplace_back(i, j, it.value());
+          ++keep;
+        } else {
+          added[i] += std::abs(it.value());
+          added[j] += std::abs(it.value());
+        }
+      }
+    for (int k = 0; k < full.rows(); ++k) kept.emplace_back(k, k, diag[k] + added[k]);
+    Matrix upper(full.rows(), full.cols());
+    upper.setFromTriplets(kept.begin(), kept.end());
+    llt_.compute(upper);
+    kept_fraction = off > 0 ? static_cast<double>(keep) / static_cast<double>(off) : 1.0;
+    factor_nonzeros = static_cast<double>(llt_.cholmod().lnz);
+    return *this;
+  }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return llt_.solve(b); }
+  Eigen::ComputationInfo info() const { return llt_.info(); }
+
+ private:
+  Eigen::CholmodDecomposition<Matrix, Eigen::Upper> llt_;
+};
+
 struct KrylovResult {
   int iterations = 0;
   double seconds = 0.0, residual = 0.0;
@@ -68,7 +125,7 @@ void print_krylov(const char* name, double tolerance, const KrylovResult& r, dou
 }
 
 void measure(int snapshot, const oedo::State& state, const oedo::Model& model, double p_next,
-             const std::vector<double>& shifts, int repeat) {
+             const std::vector<double>& shifts, const std::vector<double>& drop_thresholds, int repeat) {
   const oedo::DofMap dofs = oedo::DofMap::build(state, model);
   const oedo::Enthalpy enthalpy(model, p_next * model.P_o, 1);
   const oedo::Evaluation ev = enthalpy.evaluate(state, dofs, oedo::Need::hessian);
@@ -114,6 +171,15 @@ void measure(int snapshot, const oedo::State& state, const oedo::Model& model, d
       print_krylov("ichol", tol,
                    solve_cg<Eigen::IncompleteCholesky<double, Eigen::Lower | Eigen::Upper>>(shifted, rhs, tol, repeat),
                    direct);
+      for (const double theta : drop_thresholds) {
+        DroppedCholesky::drop_threshold = theta;
+        const KrylovResult r = solve_cg<DroppedCholesky>(shifted, rhs, tol, repeat);
+        char name[32];
+        std::snprintf(name, sizeof name, "drop%.0e", theta);
+        print_krylov(name, tol, r, direct);
+        std::printf("             kept %.3f of the off-diagonal entries, nnz(L) %.0f\n", DroppedCholesky::kept_fraction,
+                    DroppedCholesky::factor_nonzeros);
+      }
     }
     std::fflush(stdout);
   }
@@ -126,11 +192,15 @@ int main(int argc, char** argv) {
   CLI::App app{"oedo Krylov benchmark: conjugate gradients against CHOLMOD on Newton's systems"};
   std::string from, snapshots = "1,20,-2";
   std::vector<double> shifts{1e-2, 1e-4, 1e-6};
+  std::vector<double> drop_thresholds;
   int repeat = 3;
   app.add_option("--from", from, "an oedo run output")->required();
   app.add_option("--snapshots", snapshots, "comma-separated snapshot indices (not the last one)")
       ->capture_default_str();
   app.add_option("--shifts", shifts, "comma-separated shifts mu of H + mu D")->delimiter(',')->capture_default_str();
+  app.add_option("--drop", drop_thresholds,
+                 "comma-separated thresholds of a Cholesky preconditioner without the weak couplings (none: not run)")
+      ->delimiter(',');
   app.add_option("--repeat", repeat, "runs per solve (median reported)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
@@ -139,7 +209,7 @@ int main(int argc, char** argv) {
     const oedo::Model model = oedo::Model::from_scene(scene);
     for (const int k : oedo::bench::parse_snapshot_list(snapshots, oedo::snapshot_count(from) - 1)) {
       const double p_next = oedo::read_snapshot_attributes(from, k + 1).at("pressure");
-      measure(k, oedo::read_snapshot(from, k), model, p_next, shifts, repeat);
+      measure(k, oedo::read_snapshot(from, k), model, p_next, shifts, drop_thresholds, repeat);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_krylov: %s\n", e.what());

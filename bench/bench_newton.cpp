@@ -60,6 +60,11 @@ int main(int argc, char** argv) {
                  "threads of the bond and core terms (solver.threads; 0 = the stored scene's, which a resumed run "
                  "would keep)")
       ->check(CLI::Range(0, 256));
+  bool speculative_shifts = defaults.speculative_shifts;
+  app.add_option("--speculative-shifts", speculative_shifts,
+                 "NewtonOptions::speculative_shifts (with --threads 2 or more: the next shift factorized beside each "
+                 "one tried)")
+      ->capture_default_str();
   bool own_pressure = false;
   app.add_flag("--own-pressure", own_pressure,
                "minimize each snapshot at its own pressure instead of the next one (a stalled step's stored state "
@@ -91,6 +96,7 @@ int main(int argc, char** argv) {
       options.pattern_margin = pattern_margin;
       options.barrier_duals = barrier_duals;
       options.undamped_retry = undamped_retry;
+      options.speculative_shifts = speculative_shifts;
       options.initial_shift = initial_shift;
       options.linear = linear == "cg"     ? oedo::NewtonLinear::cg
                        : linear == "auto" ? oedo::NewtonLinear::automatic
@@ -103,6 +109,8 @@ int main(int argc, char** argv) {
                   stats.factorizations + stats.cg_solves, stats.not_positive_definite, stats.analyses, s.evaluations,
                   stats.infeasible_trials, stats.undamped_retries, cpu, wall,
                   s.message.substr(0, s.message.find(';')).c_str());
+      if (stats.spare_factorizations > 0)
+        std::printf("#   %d factorizations of the next shift on the second thread\n", stats.spare_factorizations);
       if (stats.cg_solves > 0)
         std::printf("#   cg: %d solves, %ld iterations (%.0f per solve)%s\n", stats.cg_solves, stats.cg_iterations,
                     static_cast<double>(stats.cg_iterations) / stats.cg_solves,

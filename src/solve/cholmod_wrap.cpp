@@ -3,6 +3,7 @@
 #include "cholmod_wrap.hpp"
 
 #include "block_cache.hpp"
+#include "oedo/solve/blas_library.hpp"
 
 #include <omp.h>
 
@@ -20,14 +21,21 @@ namespace {
 /// machine that meant 822155 futex calls in the 187 factorizations of one compaction step and 1.5x
 /// the CPU time of a serial CHOLMOD (bench/README.md). OpenMP regions inside a call stay serial
 /// (max-active-levels 0); the energy terms keep their own threads outside it.
+/// Inside a parallel region of oedo's own (two factorizations at once, ShiftSpeculation) the ICV is
+/// left alone: it is one per process, and that region's creator already keeps nested regions serial.
 class SerialOpenMP {
  public:
-  SerialOpenMP() : saved_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
-  ~SerialOpenMP() { omp_set_max_active_levels(saved_); }
+  SerialOpenMP() : outside_(!omp_in_parallel()), saved_(outside_ ? omp_get_max_active_levels() : 0) {
+    if (outside_) omp_set_max_active_levels(0);
+  }
+  ~SerialOpenMP() {
+    if (outside_) omp_set_max_active_levels(saved_);
+  }
   SerialOpenMP(const SerialOpenMP&) = delete;
   SerialOpenMP& operator=(const SerialOpenMP&) = delete;
 
  private:
+  bool outside_;
   int saved_;
 };
 
@@ -35,6 +43,7 @@ class SerialOpenMP {
 
 CholmodCommon::CholmodCommon(bool ll) {
   install_cholmod_block_cache();
+  keep_blas_on_one_thread();
   cholmod_start(&common_);
   common_.print = 0;
   common_.error_handler = nullptr;
@@ -82,8 +91,17 @@ CholmodFactor::~CholmodFactor() {
 bool CholmodFactor::analyze(cholmod_sparse* a) {
   const SerialOpenMP serial;
   if (l_) cholmod_free_factor(&l_, c_);
+  ++generation_;
   l_ = cholmod_analyze(a, c_);
   return l_ != nullptr && c_->status >= CHOLMOD_OK;
+}
+
+bool CholmodFactor::copy_analysis(const CholmodFactor& other) {
+  if (l_) cholmod_free_factor(&l_, c_);
+  generation_ = other.generation_;
+  if (!other.l_) return false;
+  l_ = cholmod_copy_factor(other.l_, c_);
+  return l_ != nullptr;
 }
 
 FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
@@ -306,10 +324,15 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
 
 void UpperBlockMatrix::fill(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
                             const std::vector<char>& pinned, const Eigen::VectorXd& diag_add) {
+  fill_upper(a_->get(), h, scale, pinned, diag_add);
+}
+
+void fill_upper(cholmod_sparse* a, const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add) {
   const int n = static_cast<int>(h.cols());
-  const int* ap = a_->col();
-  const int* ai = a_->row();
-  double* ax = a_->value();
+  const int* ap = static_cast<const int*>(a->p);
+  const int* ai = static_cast<const int*>(a->i);
+  double* ax = static_cast<double*>(a->x);
   std::fill(ax, ax + ap[n], 0.0);
   auto is_pinned = [&](int d) { return !pinned.empty() && pinned[d]; };
   auto s = [&](int d) { return scale.size() > 0 ? scale[d] : 1.0; };

@@ -69,16 +69,23 @@ class CholmodFactor {
   /// Symbolic analysis (fill-reducing ordering, elimination tree) of a's pattern.
   bool analyze(cholmod_sparse* a);
   bool analyzed() const { return l_ != nullptr; }
+  /// This factor becomes a copy of other's (its analysis, and its numeric values if any), under
+  /// this factor's common: the same ordering without a second analysis.
+  bool copy_analysis(const CholmodFactor& other);
+  /// Counts the analyses (and copies of one): equal generations share an analysis.
+  long generation() const { return generation_; }
   /// Numeric factorization of a (same pattern as analyzed). CHOLMOD returns TRUE on a matrix that
   /// is not positive definite, so the status and L->minor are checked here.
   FactorStatus factorize(cholmod_sparse* a);
   /// x = A^-1 b with the last successful factorization; sys another CHOLMOD_* system if needed.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int sys = CHOLMOD_A);
   cholmod_factor* get() { return l_; }
+  int status() const { return c_->status; }  ///< CHOLMOD's status after the last call
 
  private:
   cholmod_common* c_;
   cholmod_factor* l_ = nullptr;
+  long generation_ = 0;
 };
 
 /// Sums the triplets on and above the diagonal (all of an Evaluation's) into a compressed n x n
@@ -110,6 +117,7 @@ class UpperBlockMatrix {
             const std::vector<char>& pinned, const Eigen::VectorXd& diag_add);
 
   cholmod_sparse* get() { return a_ ? a_->get() : nullptr; }
+  const cholmod_sparse* get() const { return a_ ? a_->get() : nullptr; }
 
  private:
   cholmod_common* c_;
@@ -117,5 +125,9 @@ class UpperBlockMatrix {
   std::vector<int> group_;
   std::unique_ptr<CholmodSparse> a_;
 };
+
+/// UpperBlockMatrix::fill into any matrix of that class's layout (a copy of its pattern).
+void fill_upper(cholmod_sparse* a, const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
+                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add);
 
 }  // namespace oedo::detail

@@ -10,6 +10,7 @@
 #include <ctime>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,9 @@
 #include "certification.hpp"
 #include "cholmod_wrap.hpp"
 #include "roundoff_floor.hpp"
+#include "shift_speculation.hpp"
 #include "shifted_cg.hpp"
+#include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/newton.hpp"
 #include "oedo/solve/residual.hpp"
 
@@ -155,7 +158,11 @@ class Solver {
  public:
   Solver(State& state, const DofMap& dofs, const Enthalpy& enthalpy, const NewtonOptions& options)
       : state_(state), dofs_(dofs), enthalpy_(enthalpy), model_(enthalpy.model()), opt_(options),
-        n_(dofs.size), group_(dofs.groups()), common_(true), matrix_(common_.get()), factor_(common_.get()) {}
+        n_(dofs.size), group_(dofs.groups()), common_(true), matrix_(common_.get()), factor_(common_.get()) {
+    if (opt_.speculative_shifts && enthalpy.threads() >= 2 && opt_.linear != NewtonLinear::cg &&
+        blas_allows_concurrent_calls())
+      speculation_ = std::make_unique<detail::ShiftSpeculation>();
+  }
 
   MinimizeSummary run();
   NewtonStatistics statistics;
@@ -205,9 +212,11 @@ class Solver {
   enum class Solve { ok, not_positive_definite, skipped, failed };
   /// x = (H + mu D)^-1 rhs on sys's unpinned dofs (NewtonOptions::linear: a factorization or CG).
   /// `refactor` false: the same matrix as the last solve, by the same route (CHOLMOD: its
-  /// factorization again; the automatic choice skips it after a capped CG solve).
+  /// factorization again; the automatic choice skips it after a capped CG solve). `if_not_pd`: the
+  /// shift the caller tries next should this one not be positive definite (0: none), which a
+  /// second thread factorizes meanwhile (ShiftSpeculation).
   Solve solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor, Eigen::VectorXd& x,
-                      std::string& error);
+                      std::string& error, double if_not_pd = 0.0);
   /// Whether the symbolic analysis is needed: for CHOLMOD, and for the automatic choice's cap and
   /// its fall-back.
   bool analyses() const { return opt_.linear != NewtonLinear::cg; }
@@ -240,6 +249,9 @@ class Solver {
   detail::CholmodCommon common_;
   detail::UpperBlockMatrix matrix_;
   detail::CholmodFactor factor_;
+  /// With two threads and a BLAS that allows it, the next shift factorized beside each one tried.
+  std::unique_ptr<detail::ShiftSpeculation> speculation_;
+  detail::CholmodFactor* solved_by_ = &factor_;  ///< the factor of the last successful factorization
   std::vector<std::pair<int, int>> reserved_;  ///< pattern blocks of the near contacts (pattern_margin)
   detail::BarrierDuals duals_{NewtonOptions::kBarrierDualSpread};
   std::vector<BarrierContact> barrier_;  ///< state_'s barrier contacts (with barrier_duals)
@@ -535,6 +547,7 @@ Solver::Outcome Solver::choose_step(const System& sys, bool fit_radius, Eigen::V
   // the radius, long along negative curvature (the Levenberg-Marquardt curve standing in for the
   // trust-region solution). mu is bracketed by values known too small (lo: not positive definite,
   // or a step too long) and too large (hi: a step shorter than the radius allows).
+  if (speculation_) speculation_->forget();  // of another system
   double lo = 0.0, hi = std::numeric_limits<double>::infinity();
   double mu = std::max(fit_radius ? mu_ : 0.25 * mu_, opt_.min_shift);
   bool have = false;
@@ -544,12 +557,14 @@ Solver::Outcome Solver::choose_step(const System& sys, bool fit_radius, Eigen::V
   for (int trial = 0; (trial < kShiftTrials || !have) && mu <= opt_.max_shift; ++trial) {
     Eigen::VectorXd step;
     std::string error;
-    const Solve status = solve_shifted(sys, mu, sys.rhs, true, step, error);
+    // The shift after this one should it not be positive definite (lo = mu then).
+    const double next = std::isfinite(hi) ? std::sqrt(mu * hi) : std::max(10.0 * mu, opt_.indefinite_shift);
+    const Solve status = solve_shifted(sys, mu, sys.rhs, true, step, error, next <= opt_.max_shift ? next : 0.0);
     if (status == Solve::failed) return {true, Termination::failure, error};
     if (status == Solve::not_positive_definite) {
       ++statistics.not_positive_definite;
       lo = mu;
-      mu = std::isfinite(hi) ? std::sqrt(lo * hi) : std::max(10.0 * mu, opt_.indefinite_shift);
+      mu = next;
       continue;
     }
     if (step.size() != n_ || !step.allFinite())
@@ -616,23 +631,33 @@ double Solver::shift_for_length(const Eigen::VectorXd& p, const System& sys, dou
 }
 
 Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::VectorXd& rhs, bool refactor,
-                                   Eigen::VectorXd& x, std::string& error) {
+                                   Eigen::VectorXd& x, std::string& error, double if_not_pd) {
   const bool by_cg = refactor ? cg_now_ : last_by_cg_;
   // After a capped solve the automatic choice does not pay for a second one to refine a shift.
   if (!refactor && by_cg && opt_.linear == NewtonLinear::automatic && capped_in_a_row_ > 0) return Solve::skipped;
   last_by_cg_ = by_cg;
   if (!by_cg) {
     if (refactor) {
-      matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
       ++statistics.factorizations;
-      const detail::FactorStatus status = factor_.factorize(matrix_.get());
+      detail::FactorStatus status;
+      solved_by_ = &factor_;
+      if (speculation_ && speculation_->holds(mu)) {
+        status = speculation_->take();
+        solved_by_ = &speculation_->factor();
+      } else if (speculation_ && if_not_pd > 0.0) {
+        status = speculation_->factorize_pair(matrix_, factor_, sys.h, sys.pinned, sys.diag, mu, if_not_pd);
+      } else {
+        if (speculation_) speculation_->forget();
+        matrix_.fill(sys.h, Eigen::VectorXd(), sys.pinned, mu * sys.diag);
+        status = factor_.factorize(matrix_.get());
+      }
       if (status == detail::FactorStatus::fatal) {
-        error = fmt::format("CHOLMOD factorization failed (status {})", common_.get()->status);
+        error = fmt::format("CHOLMOD factorization failed (status {})", solved_by_->status());
         return Solve::failed;
       }
       if (status != detail::FactorStatus::ok) return Solve::not_positive_definite;
     }
-    x = factor_.solve(rhs);
+    x = solved_by_->solve(rhs);
     return Solve::ok;
   }
   // Inexact far from the minimum, tighter as it converges; never below what the products with H
@@ -725,6 +750,7 @@ MinimizeSummary Solver::finish(Termination t, std::string message, bool certify)
                      ? -1
                      : statistics.pinned_modes + std::max(statistics.near_zero_modes, 0);
   statistics.final_shift = mu_;
+  if (speculation_) statistics.spare_factorizations = speculation_->factorizations();
   s.message = std::move(message);
   s.seconds = cpu_seconds() - t0_;
   return s;

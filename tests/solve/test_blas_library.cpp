@@ -2,7 +2,13 @@
 // function must name a shared library that exists, and the same one the factorization calls.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <cstdlib>
+#include <cstring>
+#include <random>
+#include <thread>
+#include <vector>
 #include <filesystem>
 #include <string>
 
@@ -31,6 +37,42 @@ TEST(BlasLibrary, OpenBlasNamesItsKernelsAndWhoChoseThem) {
   EXPECT_NE(line.find("OpenBLAS " + kernels + " kernels"), std::string::npos) << line;
   const char* forced = std::getenv("OPENBLAS_CORETYPE");
   EXPECT_NE(line.find((forced && *forced) ? "OPENBLAS_CORETYPE" : "its own choice"), std::string::npos) << line;
+}
+
+// Newton factorizes two shifts at once only on a BLAS that allows it (ShiftSpeculation): there,
+// two threads running the same products must each get the bits one thread alone gets. Debian's
+// serial OpenBLAS fails this (a few results in 6000 differ, session 27) and must say so.
+TEST(BlasLibrary, ConcurrentCallsRepeatTheBitsOfOneThreadWhereAllowed) {
+  using Dgemm = void (*)(const char*, const char*, const int*, const int*, const int*, const double*, const double*,
+                         const int*, const double*, const int*, const double*, double*, const int*);
+  const auto dgemm = reinterpret_cast<Dgemm>(dlsym(RTLD_DEFAULT, "dgemm_"));
+  ASSERT_NE(dgemm, nullptr);
+  if (!blas_allows_concurrent_calls()) {
+    EXPECT_NE(blas_library().find("openblas-serial"), std::string::npos) << blas_library();
+    GTEST_SKIP() << "two threads may not call " << blas_library();
+  }
+  keep_blas_on_one_thread();
+  const int n = 160;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> a(n * n), b(n * n), alone(n * n);
+  for (double& x : a) x = u(rng);
+  for (double& x : b) x = u(rng);
+  const double one = 1.0, zero = 0.0;
+  dgemm("N", "N", &n, &n, &n, &one, a.data(), &n, b.data(), &n, &zero, alone.data(), &n);
+  int differing[2] = {0, 0};
+  auto run = [&](int t) {
+    std::vector<double> c(n * n);
+    for (int r = 0; r < 1500; ++r) {
+      dgemm("N", "N", &n, &n, &n, &one, a.data(), &n, b.data(), &n, &zero, c.data(), &n);
+      if (std::memcmp(c.data(), alone.data(), sizeof(double) * c.size()) != 0) ++differing[t];
+    }
+  };
+  std::thread first(run, 0), second(run, 1);
+  first.join();
+  second.join();
+  EXPECT_EQ(differing[0], 0);
+  EXPECT_EQ(differing[1], 0);
 }
 
 }  // namespace

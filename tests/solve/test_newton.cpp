@@ -10,6 +10,7 @@
 
 #include "oedo/energy/enthalpy.hpp"
 #include "oedo/model/bond_pass.hpp"
+#include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/newton.hpp"
 #include "support/random_cluster.hpp"
 #include "support/small_sediment.hpp"
@@ -171,6 +172,44 @@ TEST(Newton, ConjugateGradientStepsReachTheMinimumTheFactorizationReaches) {
                   p, static_cast<int>(seed), b.iterations, a.iterations, cg_stats.cg_solves, cg_stats.cg_iterations);
     }
   }
+}
+
+TEST(Newton, SpeculativeShiftsOnTwoThreadsRepeatTheOneAtATimeBits) {
+  // With two threads each failed shift's successor is factorized beside it (ShiftSpeculation):
+  // Newton must take the same shifts, steps and iterations as with one factorization at a time.
+  if (!blas_allows_concurrent_calls()) GTEST_SKIP() << "this BLAS may not be called by two threads: " << blas_library();
+  const Model m = make_model(LoadingModel::piston, BondMode::permanent, BoxMode::fixed);
+  int spare = 0, not_positive_definite = 0;
+  for (const double p : {0.1, 3.0}) {
+    for (std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+      SCOPED_TRACE("P/P_o " + std::to_string(p) + " seed " + std::to_string(seed));
+      State alone = testing::random_cluster(seed, m), beside = alone;
+      const DofMap dofs = DofMap::build(alone, m);
+      const Enthalpy enthalpy(m, p * m.P_o, 2);
+      NewtonOptions one_at_a_time;
+      one_at_a_time.speculative_shifts = false;
+      NewtonStatistics a_stats, b_stats;
+      const MinimizeSummary a = minimize_newton(alone, dofs, enthalpy, one_at_a_time, &a_stats);
+      const MinimizeSummary b = minimize_newton(beside, dofs, enthalpy, NewtonOptions{}, &b_stats);
+      expect_certified_minimum(a);
+      EXPECT_EQ(a_stats.spare_factorizations, 0);
+      EXPECT_EQ(b.iterations, a.iterations);
+      EXPECT_EQ(b_stats.factorizations, a_stats.factorizations);
+      EXPECT_EQ(b_stats.not_positive_definite, a_stats.not_positive_definite);
+      EXPECT_EQ(b.enthalpy, a.enthalpy);
+      for (int i = 0; i < alone.size(); ++i) {
+        EXPECT_EQ(beside.position[i], alone.position[i]) << "sphere " << i;
+        EXPECT_EQ(beside.orientation[i].coeffs(), alone.orientation[i].coeffs()) << "sphere " << i;
+      }
+      EXPECT_EQ(beside.walls.bottom, alone.walls.bottom);
+      EXPECT_EQ(beside.walls.top, alone.walls.top);
+      spare += b_stats.spare_factorizations;
+      not_positive_definite += b_stats.not_positive_definite;
+    }
+  }
+  // The speculation ran, and some shifts failed, so some of its factorizations were the steps'.
+  EXPECT_GT(spare, 0);
+  EXPECT_GT(not_positive_definite, 0);
 }
 
 TEST(Newton, ConjugateGradientStepsReturnToAnIsolatedMinimum) {

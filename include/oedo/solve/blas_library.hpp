@@ -22,4 +22,15 @@ std::string blas_kernels();
 /// chose them ("/usr/lib/.../libblas.so.3, OpenBLAS Haswell kernels (set by OPENBLAS_CORETYPE)").
 std::string blas_description();
 
+/// Keeps a threaded OpenBLAS (Debian's pthread or OpenMP build) on the calling thread: CHOLMOD's
+/// supernodes are too small for BLAS threads to pay (bench/README.md), and a factorization's bits
+/// then do not depend on the machine's core count. Idempotent; nothing for any other BLAS.
+void keep_blas_on_one_thread();
+
+/// Whether two threads may call this BLAS at once and get the bits each would get alone: true for
+/// OpenBLAS's threaded builds (which lock their buffers) and for BLAS other than OpenBLAS; false for
+/// Debian's serial OpenBLAS, which does not lock (two threads running the same dgemm: 5 results in
+/// 6000 differed; bench/README.md, sessions 17 and 27).
+bool blas_allows_concurrent_calls();
+
 }  // namespace oedo

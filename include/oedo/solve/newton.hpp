@@ -66,6 +66,11 @@ struct NewtonOptions {
   /// the radius would collapse below the distance that mode must go (N = 512 at P/P_o = 6310:
   /// stalled at 25.8 times the floor, converges in 8 iterations; bench/README.md). false: off.
   bool undamped_retry = true;
+  /// With two or more threads (the enthalpy's) and a BLAS two threads may call at once: beside each
+  /// factorization of a shift, the shift tried next should it fail is factorized on a second thread
+  /// (solve/shift_speculation.hpp). The same shifts in the same order either way, so the same bits;
+  /// only the wall time differs. false: one factorization at a time.
+  bool speculative_shifts = true;
   /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
   /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
   /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
@@ -164,6 +169,7 @@ struct NewtonOptions {
 /// Counters of one minimize_newton call, beyond what MinimizeSummary carries.
 struct NewtonStatistics {
   int factorizations = 0;      ///< numeric Cholesky factorizations (successful or not)
+  int spare_factorizations = 0;  ///< beside them on a second thread, of the next shift (used or not; threads >= 2)
   int not_positive_definite = 0;  ///< of those (or of the CG solves), how many were not positive definite
   int cg_solves = 0;           ///< NewtonLinear::cg or automatic: shifted systems solved by conjugate gradients
   long cg_iterations = 0;      ///< their iterations (products with H) in all
