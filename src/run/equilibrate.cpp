@@ -29,6 +29,9 @@ constexpr double kApproachBarrierStiffening = 1e10;
 /// springs (P/P_o = 0.5-40), and 0.94-1.44x from ~2e4 on (P/P_o >= 100, every contact's overlap
 /// within 1e-4 of the limit): L-BFGS crawls once the barrier sets the conditioning.
 constexpr double kTakeOverBarrierStiffening = 1e4;
+/// L-BFGS evaluations per dof after a Newton stall: the 12-sphere monolayer of
+/// Equilibrate.NewtonStalledOnKinksIsFinishedByLbfgs needs 11 (770 for 68 dofs).
+constexpr double kPolishBudget = 50.0;
 
 
 double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
@@ -71,10 +74,11 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // iterations. Near equilibrium (a settled state under the next pressure, relative residual 0.2-30)
   // Newton needs 5-500 iterations where L-BFGS needs thousands of evaluations, hence the threshold
   // (bench/README.md has the numbers).
-  // L-BFGS down to solver.lbfgs_approach with at most `budget` evaluations per dof.
-  const auto lbfgs_leg = [&](double budget, double max_barrier_stiffening, LbfgsStatistics* statistics) {
+  // L-BFGS down to `tolerance` with at most `budget` evaluations per dof.
+  const auto lbfgs_leg = [&](double tolerance, double budget, double max_barrier_stiffening,
+                             LbfgsStatistics* statistics) {
     LbfgsOptions leg = lo;
-    leg.tolerance = solver.lbfgs_approach;
+    leg.tolerance = tolerance;
     // L-BFGS can crawl too (a 32-sphere sediment: 109267 iterations, 50 times Newton's cost): the budget
     // bounds what the approach may cost before Newton takes over from the lowest state it found.
     leg.max_evaluations =
@@ -111,7 +115,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
        measure_residual(enthalpy.evaluate(state, dofs, Need::gradient).gradient, dofs,
                         residual_scales(state, model, pressure))
                .relative > solver.lbfgs_approach_from)) {
-    const MinimizeSummary approach = lbfgs_leg(solver.lbfgs_approach_budget, kApproachBarrierStiffening, nullptr);
+    const MinimizeSummary approach =
+        lbfgs_leg(solver.lbfgs_approach, solver.lbfgs_approach_budget, kApproachBarrierStiffening, nullptr);
     if (approach.termination == Termination::failure) return approach;
     add_lbfgs(approach);
   }
@@ -140,12 +145,27 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   }
   MinimizeSummary finish;
   int newton_runs = 0;
+  bool polished = false;
+  std::string polish_note;
   for (;;) {
     const int left = solver.max_iterations - newton_total.iterations;
     o.max_iterations = takeover_on ? std::min(solver.newton_patience, left) : left;
     finish = minimize_newton(state, dofs, enthalpy, o);
     ++newton_runs;
     add(newton_total, finish);
+    // Many contacts at the core's kink at once (a monolayer squeezed by the piston, ten contacts
+    // within 5e-10 of touching) stall the trust region: its semismooth retry takes one kink per
+    // iteration. L-BFGS needs no Hessian and converges there; Newton then certifies what it found.
+    if (finish.termination == Termination::stalled && !polished) {
+      polished = true;
+      takeover_on = false;
+      const MinimizeSummary polish = lbfgs_leg(solver.tolerance, kPolishBudget, kApproachBarrierStiffening, nullptr);
+      if (polish.termination == Termination::failure) return polish;
+      add_lbfgs(polish);
+      polish_note = fmt::format(" (Newton stalled at {:.3g}; L-BFGS took it to {:.3g} in {} evaluations)",
+                                finish.residual.relative, polish.residual.relative, polish.evaluations);
+      continue;
+    }
     if (!takeover_on || finish.termination != Termination::max_iterations ||
         newton_total.iterations >= solver.max_iterations)
       break;
@@ -154,7 +174,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
       continue;
     }
     LbfgsStatistics stats;
-    const MinimizeSummary takeover = lbfgs_leg(solver.lbfgs_takeover_budget, kTakeOverBarrierStiffening, &stats);
+    const MinimizeSummary takeover =
+        lbfgs_leg(solver.lbfgs_approach, solver.lbfgs_takeover_budget, kTakeOverBarrierStiffening, &stats);
     if (takeover.termination == Termination::failure) return takeover;
     add_lbfgs(takeover);
     if (stats.barrier_stop) takeover_on = false;  // too stiff for L-BFGS; it will not get softer in this pass
@@ -162,6 +183,7 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   finish.iterations = newton_total.iterations + lbfgs_total.iterations;
   finish.evaluations = newton_total.evaluations + lbfgs_total.evaluations;
   finish.seconds = newton_total.seconds + lbfgs_total.seconds;
+  finish.message += polish_note;
   // Newton's message counts its last run only.
   if (newton_runs > 1)
     finish.message += fmt::format(" (Newton in {} runs, {} iterations in all)", newton_runs, newton_total.iterations);

@@ -19,6 +19,7 @@
 #include "oedo/scene/scene_io.hpp"
 #include "oedo/solve/lbfgs.hpp"
 #include "oedo/solve/newton.hpp"
+#include "support/random_cluster.hpp"
 
 namespace oedo {
 namespace {
@@ -242,6 +243,30 @@ INSTANTIATE_TEST_SUITE_P(
 // a saddle. The minimum at fixed membership is the body turned over, stretched (E_load < 0, the tilt
 // eigenvalue then -E_load / (sum (x^2 + z^2) + N) = 0.0064 k, measured 0.0062 and 0.0064). The
 // membership update then swaps the slabs, which poses the same problem again: the passes cycle.
+TEST(Equilibrate, NewtonStalledOnKinksIsFinishedByLbfgs) {
+  // Twelve bonded spheres squeezed into one layer by the piston: ten contacts end within 5e-10 of
+  // touching, at the core's kink, and Newton's trust region collapses there (its semismooth retry
+  // takes one kink per iteration). equilibrate must still settle the step, by L-BFGS from the stall.
+  Scene scene;
+  scene.loading.model = LoadingModel::piston;
+  scene.loading.box = BoxMode::fixed;
+  scene.bonds.mode = BondMode::permanent;
+  const Model model = Model::from_scene(scene);
+  const State start = testing::random_cluster(5, model, 12);
+  State alone = start;
+  const MinimizeSummary newton = minimize_newton(alone, DofMap::build(alone, model),
+                                                 Enthalpy(model, 0.1 * model.P_o), NewtonOptions{});
+  ASSERT_EQ(newton.termination, Termination::stalled)
+      << "the premise, Newton alone stalls here, no longer holds: this test needs another stalling start; "
+      << newton.message;
+  State s = start;
+  const StepReport r = equilibrate(s, model, 0.1, scene.solver);
+  EXPECT_TRUE(r.settled) << r.message << r.last.message;
+  EXPECT_LE(r.last.residual.relative, scene.solver.tolerance) << r.last.message;
+  EXPECT_NE(r.last.message.find("Newton stalled at"), std::string::npos) << r.last.message;
+  EXPECT_NEAR(r.last.enthalpy, newton.enthalpy, 1e-12 * std::abs(newton.enthalpy));
+}
+
 TEST(SlabLoading, ALoneTetrahedronTurnsOverAndTheSlabsSwap) {
   Scene scene = scene_with({"initial.kind=tetrahedron", "bonds.mode=permanent", "loading.model=slab"});
   const Model model = Model::from_scene(scene);
