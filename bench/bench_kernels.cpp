@@ -42,10 +42,14 @@ struct Row {
   double flops = 0.0;       ///< of one numeric factorization, CHOLMOD's count from the analysis
 };
 
-/// CHOLMOD's fill-reducing ordering: "default" (its own choice: AMD, METIS if AMD fills badly), or
-/// one method forced.
+/// The fill-reducing ordering: "default" (oedo's, METIS: cholmod_wrap.cpp), "cholmod" (CHOLMOD's own
+/// choice: AMD, and METIS too where AMD fills badly), or one method forced.
 void set_ordering(cholmod_common* c, const std::string& ordering) {
   if (ordering == "default") return;
+  if (ordering == "cholmod") {
+    c->nmethods = 0;
+    return;
+  }
   c->nmethods = 1;
   c->method[0].ordering = ordering == "amd"      ? CHOLMOD_AMD
                           : ordering == "metis"  ? CHOLMOD_METIS
@@ -155,8 +159,10 @@ int main(int argc, char** argv) {
   app.add_option("--snapshots", snapshots, "with --from: comma-separated snapshot indices, -1 = last")
       ->capture_default_str();
   app.add_option("--repeat", repeat, "runs per kernel (median reported)")->capture_default_str();
-  app.add_option("--ordering", ordering, "CHOLMOD ordering: default | amd | metis | nesdis | natural")
-      ->check(CLI::IsMember({"default", "amd", "metis", "nesdis", "natural"}))
+  app.add_option("--ordering", ordering,
+                 "fill-reducing ordering: default (oedo's: METIS) | cholmod (its own choice) | amd | metis | nesdis | "
+                 "natural")
+      ->check(CLI::IsMember({"default", "cholmod", "amd", "metis", "nesdis", "natural"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "thread counts of the bond and core terms, each measured in turn (1 2: "
                  "side by side)")

@@ -57,6 +57,16 @@ CholmodCommon::CholmodCommon(bool ll) {
   common_.nrelax[1] = 32;
   common_.nrelax[2] = 96;
   common_.quick_return_if_not_posdef = 1;
+  // METIS's nested dissection for every LL', not CHOLMOD's own choice (AMD, and METIS too only where
+  // AMD's flops per nonzero of L pass 500): on the main job's states at P/P_o = 0.8-13, where that
+  // rule keeps AMD, METIS's factor has 7-15 % fewer nonzeros and factorizes 18-26 % faster, and the
+  // first passes from the 59 later starts cost 0.93x (0.87x at P/P_o = 0.5-100; bench/README.md,
+  // session 27). Where the rule already takes METIS (denser states, N >= 2000) nothing changes but
+  // the AMD analysis saved. CHOLMOD itself keeps AMD for small dense matrices (metis_nswitch).
+  if (ll) {
+    common_.nmethods = 1;
+    common_.method[0].ordering = CHOLMOD_METIS;
+  }
 }
 
 CholmodCommon::~CholmodCommon() { cholmod_finish(&common_); }
