@@ -187,7 +187,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   // Newton's message counts its last run only.
   if (newton_runs > 1)
     finish.message += fmt::format(" (Newton in {} runs, {} iterations in all)", newton_runs, newton_total.iterations);
-  if (lbfgs_legs == 1)
+  // A polish alone has said what it did (polish_note).
+  if (lbfgs_legs == 1 && !polished)
     finish.message += fmt::format(" (after L-BFGS down to {:.3g} in {} evaluations)", lbfgs_total.residual.relative,
                                   lbfgs_total.evaluations);
   else if (lbfgs_legs > 1)
