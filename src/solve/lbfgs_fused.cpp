@@ -22,6 +22,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <new>
 #include <type_traits>
@@ -36,6 +37,13 @@ namespace {
 constexpr double kSufficientDecrease = 1e-4;  // ftol
 constexpr double kCurvature = 0.9;            // wolfe
 constexpr int kMaxTrials = 20;                // max_linesearch
+// Where LBFGSpp's search would give up with a bracket known (a step too short for the curvature
+// condition below one too long for sufficient decrease), bisection of the bracket goes on for this
+// many trials (the weak-Wolfe bisection of Lewis and Overton). Near the hard limit the acceptable
+// steps can lie in a window narrower than the factors' 2.1 x 0.5 = 1.05 creep per grow-and-shrink:
+// on studies/extremes' pressure_1e5 (N = 16, P/P_o = 1e3-1e5) every one of 30 runs per step ended
+// there, at relative residuals of 30-303. Searches that end within kMaxTrials are LBFGSpp's.
+constexpr int kBisectionTrials = 30;
 constexpr double kMinStep = 1e-20, kMaxStep = 1e20;
 // LineSearchBacktracking's factors.
 constexpr double kShrink = 0.5, kGrow = 2.1;
@@ -175,9 +183,12 @@ LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory) {
     if (dg > 0) return {"the moving direction increases the objective function value"};
     const double decrease = kSufficientDecrease * dg;
     double step = 1.0, ft = 0.0;
+    double too_short = 0.0, too_long = std::numeric_limits<double>::infinity();  // the bracket
     std::array<double, 3> sums{};  // g'd at the trial, s'y, y'y
     for (int trial = 0;; ++trial) {
-      if (trial == kMaxTrials) return {"the line search routine reached the maximum number of iterations"};
+      const bool bracketed = too_short > 0.0 && std::isfinite(too_long);
+      if (trial == kMaxTrials + kBisectionTrials || (trial == kMaxTrials && !bracketed))
+        return {"the line search routine reached the maximum number of iterations"};
       if (trial > 0) xt = x + step * d;
       ft = evaluate(xt, gt);
       if (objective.stopped()) return {"stop"};
@@ -198,10 +209,16 @@ LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory) {
         });
         if (sums[0] >= kCurvature * dg) break;
         width = kGrow;
+        too_short = std::max(too_short, step);
+      } else {
+        too_long = std::min(too_long, step);
       }
       if (step < kMinStep) return {"the line search step became smaller than the minimum value allowed"};
       if (step > kMaxStep) return {"the line search step became larger than the maximum value allowed"};
-      step *= width;
+      if (trial + 1 < kMaxTrials || !(too_short > 0.0 && std::isfinite(too_long)))
+        step *= width;
+      else
+        step = 0.5 * (too_short + too_long);
     }
     // The Wolfe conditions make s'y > 0 in exact arithmetic; at round-off it can fail, and the
     // recursion would then divide by zero. The run ends, to restart from its lowest point.
