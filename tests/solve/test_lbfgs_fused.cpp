@@ -110,5 +110,35 @@ TEST(OedoLbfgs, EndsTheRunOnACorrectionPairWithoutCurvature) {
   EXPECT_FALSE(end.fatal);
 }
 
+// Near the hard limit the steps a line search may accept can lie in a narrow window: too short
+// below it (the curvature condition fails, the step grows by 2.1), too long above (no sufficient
+// decrease, it shrinks by 0.5). Each grow-and-shrink moves the step by 1.05x, so LBFGSpp's 20 trials
+// can straddle a window of 1.7 % forever. The driver must then bisect the bracket. A one-dimensional
+// objective from 0 with slope -1: f = -x (too short: g = -1 < 0.9 g(0)) up to 6, f = -6 - (x - 6) / 2
+// in [6, 6.1] (both conditions), f = 1 beyond (too long). The backtracking's trials alone are 1, 2.1,
+// 4.41, 9.26, 4.63, ... 5.91, 12.4, 6.205, 3.10, 6.52, 3.26: none inside.
+TEST(OedoLbfgs, BisectsABracketTheBacktrackingStraddles) {
+  int calls = 0;
+  double lowest = 0.0;
+  const detail::FusedObjective objective{[&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+                                           ++calls;
+                                           const double t = x[0];
+                                           double f = 1.0;
+                                           g[0] = 0.0;
+                                           if (t <= 6.0) {
+                                             f = -t;
+                                             g[0] = -1.0;
+                                           } else if (t <= 6.1) {
+                                             f = -6.0 - 0.5 * (t - 6.0);
+                                             g[0] = -0.5;
+                                           }
+                                           lowest = std::min(lowest, f);
+                                           return f;
+                                         },
+                                         [&] { return calls > 200; }};
+  detail::run_fused(objective, 1, 5);
+  EXPECT_LT(lowest, -6.0) << "no trial inside the window in " << calls << " evaluations";
+}
+
 }  // namespace
 }  // namespace oedo
