@@ -50,6 +50,8 @@ Eigen::VectorXd marquardt_like_diagonal(const Matrix& upper) {
 /// a sparser matrix than H, so cheaper than Newton's own when few couplings are stiff.
 class DroppedCholesky {
  public:
+  // Eigen's ConjugateGradient builds its preconditioner itself, so the threshold goes in, and what
+  // the factor kept comes out, through statics (one solve at a time).
   static inline double drop_threshold = 0.1;
   static inline double kept_fraction = 0.0, factor_nonzeros = 0.0;
 
@@ -72,8 +74,7 @@ class DroppedCholesky {
     for (int j = 0; j < full.outerSize(); ++j)
       for (typename M::InnerIterator it(full, j); it; ++it) {
         const int i = static_cast<int>(it.row());
-        if (i > j) continue;
-        if (i == j) continue;
+        if (i >= j) continue;  // the upper triangle's off-diagonal entries; the diagonal below
         ++off;
         if (std::abs(it.value()) >= drop_threshold * std::sqrt(diag[i] * diag[j])) {
           kept.emplace_back(i, j, it.value());

@@ -37,16 +37,24 @@ std::string blas_description() {
 }
 
 void keep_blas_on_one_thread() {
-  using SetThreads = void (*)(int);
-  if (const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+  // Once per process: every CHOLMOD common asks, and the library cannot change under it.
+  static const bool done = [] {
+    using SetThreads = void (*)(int);
+    if (const auto set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
+    return true;
+  }();
+  (void)done;
 }
 
 bool blas_allows_concurrent_calls() {
-  // openblas_get_parallel: 0 for the sequential build, 1 for pthreads, 2 for OpenMP.
-  using GetParallel = int (*)();
-  const auto parallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
-  if (parallel) return parallel() != 0;
-  return blas_kernels().empty();
+  static const bool allowed = [] {
+    // openblas_get_parallel: 0 for the sequential build, 1 for pthreads, 2 for OpenMP.
+    using GetParallel = int (*)();
+    const auto parallel = reinterpret_cast<GetParallel>(dlsym(RTLD_DEFAULT, "openblas_get_parallel"));
+    if (parallel) return parallel() != 0;
+    return blas_kernels().empty();
+  }();
+  return allowed;
 }
 
 }  // namespace oedo

@@ -1,10 +1,11 @@
 #pragma once
 // A Newton shift search on two threads. Where H is indefinite (a rearrangement) about one
 // factorization of H + mu D in three fails, and Newton then tries the next shift it would try
-// anyway: the failures were 17 % of a first pass's CPU on the main job (bench/README.md, session
-// 27), all of it serial. Here the next shift is factorized on a second thread beside the one
-// Newton asked for, so that a failed shift costs no wall time; Newton picks the same shifts in
-// the same order as on one thread, so the steps, and every result, are the same bit for bit.
+// anyway: on five heavy first passes of the main job the failures took 17 % of the CPU, all of
+// it serial (bench/README.md, session 27). Here the next shift is factorized on a second thread
+// beside the one Newton asked for, so that a failed shift costs no wall time; Newton picks the
+// same shifts in the same order as on one thread, so the steps, and every result, are the same
+// bit for bit.
 // Needs a BLAS that two threads may call at once (blas_allows_concurrent_calls).
 #include <Eigen/SparseCore>
 #include <vector>
