@@ -184,10 +184,10 @@ LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory) {
     const double decrease = kSufficientDecrease * dg;
     double step = 1.0, ft = 0.0;
     double too_short = 0.0, too_long = std::numeric_limits<double>::infinity();  // the bracket
+    const auto bracketed = [&] { return too_short > 0.0 && std::isfinite(too_long); };
     std::array<double, 3> sums{};  // g'd at the trial, s'y, y'y
     for (int trial = 0;; ++trial) {
-      const bool bracketed = too_short > 0.0 && std::isfinite(too_long);
-      if (trial == kMaxTrials + kBisectionTrials || (trial == kMaxTrials && !bracketed))
+      if (trial == kMaxTrials + kBisectionTrials || (trial == kMaxTrials && !bracketed()))
         return {"the line search routine reached the maximum number of iterations"};
       if (trial > 0) xt = x + step * d;
       ft = evaluate(xt, gt);
@@ -215,7 +215,7 @@ LbfgsRunEnd run_fused(const FusedObjective& objective, int n, int memory) {
       }
       if (step < kMinStep) return {"the line search step became smaller than the minimum value allowed"};
       if (step > kMaxStep) return {"the line search step became larger than the maximum value allowed"};
-      if (trial + 1 < kMaxTrials || !(too_short > 0.0 && std::isfinite(too_long)))
+      if (trial + 1 < kMaxTrials || !bracketed())
         step *= width;
       else
         step = 0.5 * (too_short + too_long);
