@@ -222,6 +222,9 @@ class Solver {
   bool analyses() const { return opt_.linear != NewtonLinear::cg; }
   /// After an analysis: the CG iterations that cost about one factorization of this pattern.
   void set_cg_cap(const Eigen::SparseMatrix<double>& h);
+  /// Where the solver analyses (analyses()): a new symbolic analysis if h's pattern outgrew the
+  /// matrix's, and the CG cap that goes with it. False if the analysis failed.
+  bool analyze_if_new_pattern(const Eigen::SparseMatrix<double>& h);
   /// trial_ = state_ + step, evaluated (false on a non-finite or throwing evaluation).
   bool try_step(const Eigen::VectorXd& step, Need need, Evaluation& ev, std::string& error);
   /// step: the Newton step of which the accepted trial took a fraction (nullptr: a saddle escape).
@@ -386,11 +389,7 @@ Solver::Outcome Solver::newton_step() {
   sys.len = dof_lengths(state_, dofs_, model_.a);
   sys.diag = marquardt_diagonal(sys.h, sys.len, sys.pinned, opt_.diagonal_floor,
                                 model_.k_c > 0.0 ? model_.k_c : model_.k);
-  if (analyses() && matrix_.update_pattern(sys.h, group_, reserved_)) {
-    ++statistics.analyses;
-    if (!factor_.analyze(matrix_.get())) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
-    set_cg_cap(sys.h);
-  }
+  if (!analyze_if_new_pattern(sys.h)) return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
   sys.rhs = -ev_.gradient;
   for (int k = 0; k < n_; ++k)
     if (sys.pinned[k]) sys.rhs[k] = 0.0;
@@ -435,12 +434,8 @@ Solver::Outcome Solver::newton_step() {
           !same_pattern(other.h, sys.h)) {
         // Factor on the union of both patterns, so that sys still fits if this step is refused.
         const Eigen::SparseMatrix<double> both = other.h + 0.0 * sys.h;
-        if (analyses() && matrix_.update_pattern(both, group_, reserved_)) {
-          ++statistics.analyses;
-          if (!factor_.analyze(matrix_.get()))
-            return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
-          set_cg_cap(both);
-        }
+        if (!analyze_if_new_pattern(both))
+          return {true, Termination::failure, "CHOLMOD symbolic analysis failed"};
         other.pinned = sys.pinned;
         other.len = sys.len;
         other.diag = marquardt_diagonal(other.h, other.len, other.pinned, opt_.diagonal_floor,
@@ -678,6 +673,14 @@ Solver::Solve Solver::solve_shifted(const System& sys, double mu, const Eigen::V
     }
   }
   return Solve::ok;
+}
+
+bool Solver::analyze_if_new_pattern(const Eigen::SparseMatrix<double>& h) {
+  if (!analyses() || !matrix_.update_pattern(h, group_, reserved_)) return true;
+  ++statistics.analyses;
+  if (!factor_.analyze(matrix_.get())) return false;
+  set_cg_cap(h);
+  return true;
 }
 
 void Solver::set_cg_cap(const Eigen::SparseMatrix<double>& h) {
