@@ -17,6 +17,7 @@
 #include "oedo/solve/blas_library.hpp"
 #include "oedo/solve/heap_tuning.hpp"
 #include "solve/block_cache.hpp"
+#include "solve/serial_regions.hpp"
 #include "snapshot_list.hpp"
 
 namespace {
@@ -60,6 +61,10 @@ int main(int argc, char** argv) {
                  "threads of the bond and core terms (solver.threads; 0 = the stored scene's, which a resumed run "
                  "would keep)")
       ->check(CLI::Range(0, 256));
+  bool inline_regions = true;
+  app.add_option("--inline-regions", inline_regions,
+                 "OpenMP regions of one thread (CHOLMOD's) run as plain calls (1) or by libgomp (0) (serial_regions.hpp)")
+      ->capture_default_str();
   bool speculative_shifts = defaults.speculative_shifts;
   app.add_option("--speculative-shifts", speculative_shifts,
                  "NewtonOptions::speculative_shifts (with --threads 2 or more: the next shift factorized beside each "
@@ -70,6 +75,7 @@ int main(int argc, char** argv) {
                "minimize each snapshot at its own pressure instead of the next one (a stalled step's stored state "
                "repeats its stall); the last snapshot is then allowed");
   CLI11_PARSE(app, argc, argv);
+  oedo::detail::set_serial_regions_inline(inline_regions);
   try {
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);

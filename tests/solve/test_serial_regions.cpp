@@ -1,0 +1,119 @@
+// serial_regions (src/solve/serial_regions.hpp): OpenMP regions that get one thread run as plain
+// calls, every other as libgomp runs it, with the same bits either way.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <Eigen/SparseCore>
+#include <cstring>
+#include <vector>
+
+#include "solve/cholmod_wrap.hpp"
+#include "solve/serial_regions.hpp"
+
+namespace oedo::detail {
+namespace {
+
+/// The 3D Laplacian of an n^3 grid plus the identity, upper triangle: positive definite and wide
+/// enough (n = 14: 2744 rows) for CHOLMOD's supernodal factorization and its parallel loops.
+Eigen::SparseMatrix<double> laplacian(int n) {
+  const int size = n * n * n;
+  std::vector<Eigen::Triplet<double>> t;
+  auto index = [n](int x, int y, int z) { return (z * n + y) * n + x; };
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const int i = index(x, y, z);
+        t.emplace_back(i, i, 7.0 + 1e-3 * (i % 17));
+        if (x + 1 < n) t.emplace_back(i, index(x + 1, y, z), -1.0);
+        if (y + 1 < n) t.emplace_back(i, index(x, y + 1, z), -1.0);
+        if (z + 1 < n) t.emplace_back(i, index(x, y, z + 1), -1.0);
+      }
+  Eigen::SparseMatrix<double> h(size, size);
+  h.setFromTriplets(t.begin(), t.end());
+  return h;
+}
+
+/// x = A^-1 b by a supernodal LL', with the regions inline or not.
+Eigen::VectorXd solve_with(bool inline_regions, const Eigen::SparseMatrix<double>& h, long* regions = nullptr) {
+  set_serial_regions_inline(inline_regions);
+  CholmodCommon common(true);
+  UpperBlockMatrix matrix(common.get());
+  std::vector<int> group(h.rows());
+  for (int d = 0; d < h.rows(); ++d) group[d] = d;
+  matrix.update_pattern(h, group);
+  matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
+  CholmodFactor factor(common.get());
+  EXPECT_TRUE(factor.analyze(matrix.get()));
+  EXPECT_TRUE(factor.get()->is_super) << "the test needs CHOLMOD's supernodal factorization";
+  const long before = serial_regions_run_inline();
+  EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
+  if (regions) *regions = serial_regions_run_inline() - before;
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0);
+  Eigen::VectorXd x = factor.solve(b);
+  set_serial_regions_inline(true);
+  return x;
+}
+
+// CHOLMOD's parallel loops (one thread inside oedo's calls) run as plain calls: the program's own
+// GOMP_parallel took the binding ahead of libgomp's. Without it the factorization's regions would go
+// through libgomp, which counts none here.
+TEST(SerialRegions, CholmodsOneThreadLoopsRunAsPlainCallsWithTheSameBits) {
+  const Eigen::SparseMatrix<double> h = laplacian(14);
+  long inline_regions = 0, libgomp_regions = 0;
+  const Eigen::VectorXd plain = solve_with(true, h, &inline_regions);
+  const Eigen::VectorXd team = solve_with(false, h, &libgomp_regions);
+  EXPECT_GT(inline_regions, 0);
+  EXPECT_EQ(libgomp_regions, 0);
+  ASSERT_EQ(plain.size(), team.size());
+  ASSERT_GT(plain.size(), 0);
+  EXPECT_EQ(std::memcmp(plain.data(), team.data(), sizeof(double) * plain.size()), 0);
+}
+
+// A region that may have two threads still gets them from libgomp, and so does one nested in a
+// team of two (inline, its loops would split their work by that team and do a part); a region
+// asking for one thread, or opened where no active level is left, outside any team, runs inline.
+TEST(SerialRegions, OnlyRegionsOfOneThreadOutsideLargerTeamsRunInline) {
+  ASSERT_TRUE(serial_regions_inline());
+  const int saved = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  long before = serial_regions_run_inline();
+  int team = 0, nested = 0, nested_id = -1;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+    if (omp_get_thread_num() == 0) {
+#pragma omp parallel num_threads(2)
+      {
+        nested = omp_get_num_threads();
+        nested_id = omp_get_thread_num();
+      }
+    }
+  }
+  EXPECT_EQ(team, 2);
+  EXPECT_EQ(nested, 1);
+  EXPECT_EQ(nested_id, 0);
+  EXPECT_EQ(serial_regions_run_inline(), before);
+
+  int single = 0;
+#pragma omp parallel num_threads(1)
+  single = omp_get_num_threads();
+  EXPECT_EQ(single, 1);
+  EXPECT_EQ(serial_regions_run_inline(), before + 1);
+
+  omp_set_max_active_levels(0);
+  int serial = 0, serial_id = -1;
+#pragma omp parallel num_threads(2)
+  {
+    serial = omp_get_num_threads();
+    serial_id = omp_get_thread_num();
+  }
+  EXPECT_EQ(serial, 1);
+  EXPECT_EQ(serial_id, 0);
+  EXPECT_EQ(serial_regions_run_inline(), before + 2);
+  omp_set_max_active_levels(saved);
+}
+
+}  // namespace
+}  // namespace oedo::detail
