@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <iterator>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 namespace oedo::detail {
@@ -20,23 +21,30 @@ namespace {
 /// CHOLMOD_OMP_NUM_THREADS = 4 OpenMP threads, whatever OMP_NUM_THREADS says. On this 2-core
 /// machine that meant 822155 futex calls in the 187 factorizations of one compaction step and 1.5x
 /// the CPU time of a serial CHOLMOD (bench/README.md). OpenMP regions inside a call stay serial
-/// (max-active-levels 0); the energy terms keep their own threads outside it.
-/// Inside a parallel region of oedo's own (two factorizations at once, ShiftSpeculation) the ICV is
-/// left alone: it is one per process, and that region's creator already keeps nested regions serial.
+/// (max-active-levels 0), and so run as plain calls (serial_regions.hpp); the energy terms keep
+/// their own threads outside it.
+/// The ICV is one per process, and two threads may be inside CHOLMOD at once (ShiftSpeculation):
+/// the first scope to open sets it, the last to close restores it.
 class SerialOpenMP {
  public:
-  SerialOpenMP() : outside_(!omp_in_parallel()), saved_(outside_ ? omp_get_max_active_levels() : 0) {
-    if (outside_) omp_set_max_active_levels(0);
+  SerialOpenMP() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (open_++ == 0) {
+      saved_ = omp_get_max_active_levels();
+      omp_set_max_active_levels(0);
+    }
   }
   ~SerialOpenMP() {
-    if (outside_) omp_set_max_active_levels(saved_);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (--open_ == 0) omp_set_max_active_levels(saved_);
   }
   SerialOpenMP(const SerialOpenMP&) = delete;
   SerialOpenMP& operator=(const SerialOpenMP&) = delete;
 
  private:
-  bool outside_;
-  int saved_;
+  static inline std::mutex mutex_;
+  static inline int open_ = 0;
+  static inline int saved_ = 0;
 };
 
 }  // namespace

@@ -11,8 +11,8 @@
 // region OpenMP would give one thread (one requested, or no active level left), opened where no
 // team of more than one runs, calls its body directly; every other goes on to libgomp. Inside such
 // a body omp_get_num_threads() is 1 and omp_get_thread_num() 0, as in the team of one, so the
-// results are the same bits. (Two factorizations at once, ShiftSpeculation, run in a team of two:
-// their regions still go to libgomp.)
+// results are the same bits. (Two factorizations at once, ShiftSpeculation, run on threads outside
+// any OpenMP team for this reason: in a team of two their regions would go to libgomp.)
 
 namespace oedo::detail {
 

@@ -6,8 +6,10 @@
 
 #include <Eigen/SparseCore>
 #include <cstring>
+#include <thread>
 #include <vector>
 
+#include "oedo/solve/blas_library.hpp"
 #include "solve/cholmod_wrap.hpp"
 #include "solve/serial_regions.hpp"
 
@@ -34,23 +36,34 @@ Eigen::SparseMatrix<double> laplacian(int n) {
   return h;
 }
 
-/// x = A^-1 b by a supernodal LL', with the regions inline or not.
+/// A supernodal LL' of h, analysed at construction (METIS's ordering: its random numbers are one
+/// state per process, so analyses may not run at once) and factorized by solve().
+struct Factorization {
+  explicit Factorization(const Eigen::SparseMatrix<double>& h) : h(h), matrix(common.get()), factor(common.get()) {
+    std::vector<int> group(h.rows());
+    for (int d = 0; d < h.rows(); ++d) group[d] = d;
+    matrix.update_pattern(h, group);
+    EXPECT_TRUE(factor.analyze(matrix.get()));
+    EXPECT_TRUE(factor.get()->is_super) << "the test needs CHOLMOD's supernodal factorization";
+  }
+  /// x = A^-1 b; *regions: how many ran inline meanwhile (in any thread).
+  Eigen::VectorXd solve(long* regions = nullptr) {
+    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
+    const long before = serial_regions_run_inline();
+    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
+    if (regions) *regions = serial_regions_run_inline() - before;
+    return factor.solve(Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0));
+  }
+  const Eigen::SparseMatrix<double>& h;
+  CholmodCommon common{true};
+  UpperBlockMatrix matrix;
+  CholmodFactor factor;
+};
+
 Eigen::VectorXd solve_with(bool inline_regions, const Eigen::SparseMatrix<double>& h, long* regions = nullptr) {
   set_serial_regions_inline(inline_regions);
-  CholmodCommon common(true);
-  UpperBlockMatrix matrix(common.get());
-  std::vector<int> group(h.rows());
-  for (int d = 0; d < h.rows(); ++d) group[d] = d;
-  matrix.update_pattern(h, group);
-  matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
-  CholmodFactor factor(common.get());
-  EXPECT_TRUE(factor.analyze(matrix.get()));
-  EXPECT_TRUE(factor.get()->is_super) << "the test needs CHOLMOD's supernodal factorization";
-  const long before = serial_regions_run_inline();
-  EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
-  if (regions) *regions = serial_regions_run_inline() - before;
-  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0);
-  Eigen::VectorXd x = factor.solve(b);
+  Factorization f(h);
+  Eigen::VectorXd x = f.solve(regions);
   set_serial_regions_inline(true);
   return x;
 }
@@ -68,6 +81,27 @@ TEST(SerialRegions, CholmodsOneThreadLoopsRunAsPlainCallsWithTheSameBits) {
   ASSERT_EQ(plain.size(), team.size());
   ASSERT_GT(plain.size(), 0);
   EXPECT_EQ(std::memcmp(plain.data(), team.data(), sizeof(double) * plain.size()), 0);
+}
+
+// Two factorizations at once on threads of their own (as ShiftSpeculation runs them): each keeps
+// its loops inline and its bits, and the last to finish restores max-active-levels.
+TEST(SerialRegions, TwoFactorizationsAtOnceKeepTheirBitsAndRestoreTheIcv) {
+  if (!blas_allows_concurrent_calls()) GTEST_SKIP() << "this BLAS may not be called by two threads: " << blas_library();
+  const Eigen::SparseMatrix<double> h = laplacian(14);
+  const Eigen::VectorXd alone = solve_with(true, h);
+  const int levels = omp_get_max_active_levels();
+  for (int round = 0; round < 5; ++round) {
+    Factorization a(h), b(h);
+    Eigen::VectorXd x[2];
+    {
+      std::jthread first([&] { x[0] = a.solve(); }), second([&] { x[1] = b.solve(); });
+    }
+    for (const Eigen::VectorXd& v : x) {
+      ASSERT_EQ(v.size(), alone.size());
+      EXPECT_EQ(std::memcmp(v.data(), alone.data(), sizeof(double) * v.size()), 0);
+    }
+    EXPECT_EQ(omp_get_max_active_levels(), levels);
+  }
 }
 
 // A region that may have two threads still gets them from libgomp, and so does one nested in a
