@@ -37,6 +37,7 @@ struct Row {
   double pressure = 0.0;
   std::string relax = "default";
   bool inline_regions = true;
+  bool permuted_lower = true;
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double certify = 0.0, zero_modes = 0.0;  ///< Newton's certification of a minimum; its zero-mode count
@@ -75,7 +76,8 @@ void set_relax(cholmod_common* c, const std::string& relax) {
 }
 
 Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
-            const std::string& ordering, int threads, const std::string& relax, bool evaluations_only) {
+            const std::string& ordering, int threads, const std::string& relax, bool evaluations_only,
+            bool permuted_lower) {
   const oedo::DofMap dofs = oedo::DofMap::build(state, model);
   const oedo::Enthalpy enthalpy(model, p * model.P_o, threads);
   Row row;
@@ -83,6 +85,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   row.threads = threads;
   row.relax = relax;
   row.inline_regions = oedo::detail::serial_regions_inline();
+  row.permuted_lower = permuted_lower;
   row.pressure = p;
   row.dofs = dofs.size;
   row.bonds = state.bonds.size();
@@ -110,6 +113,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
     f.analyze(matrix.get());
   });
   oedo::detail::CholmodFactor factor(common.get());
+  factor.keep_permuted_lower(permuted_lower);
   factor.analyze(matrix.get());
   row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
   row.factor_nnz = static_cast<double>(common.get()->lnz);
@@ -127,20 +131,20 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %d\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %d\n",
               r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
               r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
-              r.relax.c_str(), r.inline_regions ? 1 : 0);
+              r.relax.c_str(), r.inline_regions ? 1 : 0, r.permuted_lower ? 1 : 0);
   std::fflush(stdout);
 }
 
@@ -178,6 +182,11 @@ int main(int argc, char** argv) {
                  "OpenMP regions of one thread (CHOLMOD's) run as plain calls (1) or by libgomp (0), each measured in "
                  "turn (serial_regions.hpp)")
       ->capture_default_str();
+  std::vector<int> permuted_lower{1};
+  app.add_option("--permuted-lower", permuted_lower,
+                 "the factorization from tril(P A P') kept between calls (1) or from CHOLMOD's own transpose at "
+                 "every call (0), each measured in turn (permuted_lower.hpp)")
+      ->capture_default_str();
   bool evaluations_only = false;
   app.add_flag("--evaluations-only", evaluations_only,
                "value and gradient alone (L-BFGS's kernels); the other columns print 0");
@@ -192,10 +201,12 @@ int main(int argc, char** argv) {
       const oedo::State state = oedo::build_initial_state(scene, model);
       for (const std::string& r : relax)
         for (int t : threads)
-          for (int on : inline_regions) {
-            oedo::detail::set_serial_regions_inline(on != 0);
-            print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r, evaluations_only));
-          }
+          for (int on : inline_regions)
+            for (int pl : permuted_lower) {
+              oedo::detail::set_serial_regions_inline(on != 0);
+              print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r, evaluations_only,
+                            pl != 0));
+            }
       return 0;
     }
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
@@ -206,11 +217,12 @@ int main(int argc, char** argv) {
       const double p = oedo::read_snapshot_attributes(from, k).at("pressure");
       for (const std::string& r : relax)
         for (int t : threads)
-          for (int on : inline_regions) {
-            oedo::detail::set_serial_regions_inline(on != 0);
-            print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
-                          ordering, t, r, evaluations_only));
-          }
+          for (int on : inline_regions)
+            for (int pl : permuted_lower) {
+              oedo::detail::set_serial_regions_inline(on != 0);
+              print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
+                            ordering, t, r, evaluations_only, pl != 0));
+            }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_kernels: %s\n", e.what());

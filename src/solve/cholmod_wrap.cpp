@@ -126,7 +126,20 @@ FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
   c_->status = CHOLMOD_OK;
   if (!l_) return FactorStatus::fatal;
   const SerialOpenMP serial;
-  const int ok = cholmod_factorize(a, l_, c_);
+  int ok = 0;
+  const int* perm = static_cast<const int*>(l_->Perm);
+  if (keep_permuted_ && l_->is_super && a->stype > 0 && perm) {
+    cholmod_sparse* s = permuted_.of(a, perm);
+    if (!s) return FactorStatus::fatal;
+    // s is permuted already: under the natural ordering CHOLMOD factorizes it as it is. The
+    // ordering goes back at once, so that solves still apply the permutation.
+    const int ordering = l_->ordering;
+    l_->ordering = CHOLMOD_NATURAL;
+    ok = cholmod_factorize(s, l_, c_);
+    l_->ordering = ordering;
+  } else {
+    ok = cholmod_factorize(a, l_, c_);
+  }
   if (!ok || c_->status < CHOLMOD_OK) return FactorStatus::fatal;
   if (c_->status == CHOLMOD_NOT_POSDEF || l_->minor < l_->n)
     return l_->is_ll ? FactorStatus::not_positive_definite : FactorStatus::zero_pivot;

@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "permuted_lower.hpp"
+
 namespace oedo::detail {
 
 class CholmodCommon {
@@ -61,7 +63,7 @@ enum class FactorStatus { ok, not_positive_definite, zero_pivot, fatal };
 
 class CholmodFactor {
  public:
-  explicit CholmodFactor(cholmod_common* c) : c_(c) {}
+  explicit CholmodFactor(cholmod_common* c) : c_(c), permuted_(c) {}
   ~CholmodFactor();
   CholmodFactor(const CholmodFactor&) = delete;
   CholmodFactor& operator=(const CholmodFactor&) = delete;
@@ -76,7 +78,11 @@ class CholmodFactor {
   long generation() const { return generation_; }
   /// Numeric factorization of a (same pattern as analyzed). CHOLMOD returns TRUE on a matrix that
   /// is not positive definite, so the status and L->minor are checked here.
+  /// A supernodal factor of an upper triangle is computed from tril(P A P') kept between calls
+  /// (permuted_lower.hpp), the same bits as CHOLMOD's own transpose; false: CHOLMOD's (to compare).
   FactorStatus factorize(cholmod_sparse* a);
+  void keep_permuted_lower(bool on) { keep_permuted_ = on; }
+  int permuted_lower_builds() const { return permuted_.builds(); }
   /// x = A^-1 b with the last successful factorization; sys another CHOLMOD_* system if needed.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int sys = CHOLMOD_A);
   cholmod_factor* get() { return l_; }
@@ -86,6 +92,8 @@ class CholmodFactor {
   cholmod_common* c_;
   cholmod_factor* l_ = nullptr;
   long generation_ = 0;
+  PermutedLower permuted_;
+  bool keep_permuted_ = true;
 };
 
 /// Sums the triplets on and above the diagonal (all of an Evaluation's) into a compressed n x n

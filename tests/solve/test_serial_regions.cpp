@@ -12,29 +12,10 @@
 #include "oedo/solve/blas_library.hpp"
 #include "solve/cholmod_wrap.hpp"
 #include "solve/serial_regions.hpp"
+#include "support/grid_laplacian.hpp"
 
 namespace oedo::detail {
 namespace {
-
-/// The 3D Laplacian of an n^3 grid plus the identity, upper triangle: positive definite and wide
-/// enough (n = 14: 2744 rows) for CHOLMOD's supernodal factorization and its parallel loops.
-Eigen::SparseMatrix<double> laplacian(int n) {
-  const int size = n * n * n;
-  std::vector<Eigen::Triplet<double>> t;
-  auto index = [n](int x, int y, int z) { return (z * n + y) * n + x; };
-  for (int z = 0; z < n; ++z)
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const int i = index(x, y, z);
-        t.emplace_back(i, i, 7.0 + 1e-3 * (i % 17));
-        if (x + 1 < n) t.emplace_back(i, index(x + 1, y, z), -1.0);
-        if (y + 1 < n) t.emplace_back(i, index(x, y + 1, z), -1.0);
-        if (z + 1 < n) t.emplace_back(i, index(x, y, z + 1), -1.0);
-      }
-  Eigen::SparseMatrix<double> h(size, size);
-  h.setFromTriplets(t.begin(), t.end());
-  return h;
-}
 
 /// A supernodal LL' of h, analysed at construction (METIS's ordering: its random numbers are one
 /// state per process, so analyses may not run at once) and factorized by solve().
@@ -72,7 +53,7 @@ Eigen::VectorXd solve_with(bool inline_regions, const Eigen::SparseMatrix<double
 // GOMP_parallel took the binding ahead of libgomp's. Without it the factorization's regions would go
 // through libgomp, which counts none here.
 TEST(SerialRegions, CholmodsOneThreadLoopsRunAsPlainCallsWithTheSameBits) {
-  const Eigen::SparseMatrix<double> h = laplacian(14);
+  const Eigen::SparseMatrix<double> h = testing::grid_laplacian_upper(14);
   long inline_regions = 0, libgomp_regions = 0;
   const Eigen::VectorXd plain = solve_with(true, h, &inline_regions);
   const Eigen::VectorXd team = solve_with(false, h, &libgomp_regions);
@@ -87,7 +68,7 @@ TEST(SerialRegions, CholmodsOneThreadLoopsRunAsPlainCallsWithTheSameBits) {
 // its loops inline and its bits, and the last to finish restores max-active-levels.
 TEST(SerialRegions, TwoFactorizationsAtOnceKeepTheirBitsAndRestoreTheIcv) {
   if (!blas_allows_concurrent_calls()) GTEST_SKIP() << "this BLAS may not be called by two threads: " << blas_library();
-  const Eigen::SparseMatrix<double> h = laplacian(14);
+  const Eigen::SparseMatrix<double> h = testing::grid_laplacian_upper(14);
   const Eigen::VectorXd alone = solve_with(true, h);
   const int levels = omp_get_max_active_levels();
   for (int round = 0; round < 5; ++round) {

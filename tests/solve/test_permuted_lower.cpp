@@ -1,0 +1,83 @@
+// PermutedLower (src/solve/permuted_lower.hpp) inside CholmodFactor::factorize: the factor from the
+// kept tril(P A P') must be CHOLMOD's own bit for bit, and the pattern built once per input pattern.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCore>
+#include <cstring>
+#include <vector>
+
+#include "solve/cholmod_wrap.hpp"
+#include "support/grid_laplacian.hpp"
+
+namespace oedo::detail {
+namespace {
+
+struct Factored {
+  Eigen::VectorXd x;                 ///< A^-1 b
+  std::vector<double> values;        ///< L's numeric values
+  int builds = 0;
+};
+
+/// Factorizes h + shift I for each shift in turn, by one factor, and returns the last.
+Factored factor_with(bool kept, const Eigen::SparseMatrix<double>& h, const std::vector<double>& shifts) {
+  CholmodCommon common(true);
+  UpperBlockMatrix matrix(common.get());
+  std::vector<int> group(h.rows());
+  for (int d = 0; d < h.rows(); ++d) group[d] = d;
+  matrix.update_pattern(h, group);
+  CholmodFactor factor(common.get());
+  factor.keep_permuted_lower(kept);
+  Factored out;
+  matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
+  EXPECT_TRUE(factor.analyze(matrix.get()));
+  EXPECT_TRUE(factor.get()->is_super);
+  for (const double shift : shifts) {
+    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Constant(h.rows(), shift));
+    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
+  }
+  out.x = factor.solve(Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0));
+  const cholmod_factor* l = factor.get();
+  const auto* lx = static_cast<const double*>(l->x);
+  out.values.assign(lx, lx + l->xsize);
+  out.builds = factor.permuted_lower_builds();
+  return out;
+}
+
+TEST(PermutedLower, FactorsAsCholmodsOwnTransposeBitForBitAndBuildsItsPatternOnce) {
+  const Eigen::SparseMatrix<double> h = testing::grid_laplacian_upper(14);
+  const std::vector<double> shifts{0.0, 0.5, 1e-3, 2.0};
+  const Factored kept = factor_with(true, h, shifts), cholmods = factor_with(false, h, shifts);
+  EXPECT_EQ(kept.builds, 1);
+  EXPECT_EQ(cholmods.builds, 0);
+  ASSERT_EQ(kept.values.size(), cholmods.values.size());
+  ASSERT_GT(kept.values.size(), 0u);
+  EXPECT_EQ(std::memcmp(kept.values.data(), cholmods.values.data(), sizeof(double) * kept.values.size()), 0);
+  ASSERT_EQ(kept.x.size(), cholmods.x.size());
+  EXPECT_EQ(std::memcmp(kept.x.data(), cholmods.x.data(), sizeof(double) * kept.x.size()), 0);
+  // And the solve applies the permutation: A x = b.
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0);
+  const Eigen::VectorXd ax = h.selfadjointView<Eigen::Upper>() * kept.x + 2.0 * kept.x;
+  EXPECT_LT((ax - b).norm(), 1e-12 * b.norm());
+}
+
+// A new pattern (a new analysis) rebuilds it; a matrix that is not positive definite still fails.
+TEST(PermutedLower, RebuildsForANewPatternAndReportsAnIndefiniteMatrix) {
+  CholmodCommon common(true);
+  CholmodFactor factor(common.get());
+  for (const int n : {12, 14}) {
+    const Eigen::SparseMatrix<double> h = testing::grid_laplacian_upper(n);
+    UpperBlockMatrix matrix(common.get());
+    std::vector<int> group(h.rows());
+    for (int d = 0; d < h.rows(); ++d) group[d] = d;
+    matrix.update_pattern(h, group);
+    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
+    ASSERT_TRUE(factor.analyze(matrix.get()));
+    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
+    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Constant(h.rows(), -20.0));
+    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::not_positive_definite);
+  }
+  EXPECT_EQ(factor.permuted_lower_builds(), 2);
+}
+
+}  // namespace
+}  // namespace oedo::detail
