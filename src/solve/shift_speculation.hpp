@@ -5,7 +5,8 @@
 // it serial (bench/README.md, session 27). Here the next shift is factorized on a second thread
 // beside the one Newton asked for, so that a failed shift costs no wall time; Newton picks the
 // same shifts in the same order as on one thread, so the steps, and every result, are the same
-// bit for bit.
+// bit for bit. Off by default since session 28 (NewtonOptions::speculative_shifts): two
+// factorizations at once run 1.2-1.3x slower each, which now costs more than the failures hide.
 // Needs a BLAS that two threads may call at once (blas_allows_concurrent_calls).
 #include <Eigen/SparseCore>
 #include <vector>

@@ -190,7 +190,9 @@ TEST(Newton, SpeculativeShiftsOnTwoThreadsRepeatTheOneAtATimeBits) {
       one_at_a_time.speculative_shifts = false;
       NewtonStatistics a_stats, b_stats;
       const MinimizeSummary a = minimize_newton(alone, dofs, enthalpy, one_at_a_time, &a_stats);
-      const MinimizeSummary b = minimize_newton(beside, dofs, enthalpy, NewtonOptions{}, &b_stats);
+      NewtonOptions speculating;
+      speculating.speculative_shifts = true;
+      const MinimizeSummary b = minimize_newton(beside, dofs, enthalpy, speculating, &b_stats);
       expect_certified_minimum(a);
       EXPECT_EQ(a_stats.spare_factorizations, 0);
       EXPECT_EQ(b.iterations, a.iterations);

@@ -69,8 +69,12 @@ struct NewtonOptions {
   /// With two or more threads (the enthalpy's) and a BLAS two threads may call at once: beside each
   /// factorization of a shift, the shift tried next should it fail is factorized on a second thread
   /// (solve/shift_speculation.hpp). The same shifts in the same order either way, so the same bits;
-  /// only the wall time differs. false: one factorization at a time.
-  bool speculative_shifts = true;
+  /// only the wall time differs. false: one factorization at a time, the default since session 28:
+  /// two factorizations at once run 1.2-1.3x slower each, and once one thread's factorizations
+  /// got cheaper (serial_regions, permuted_lower) that ate what the hidden failures gave: the main
+  /// job's 59 first passes on two threads took 56.8 s without and 58.1-58.6 s with, three N = 2000
+  /// passes 31.6 / 32.8 s without and 33.8 / 33.3 s with (bench/README.md, session 28).
+  bool speculative_shifts = false;
   /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
   /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
   /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
