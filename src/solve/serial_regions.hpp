@@ -1,11 +1,12 @@
 #pragma once
 // OpenMP parallel regions that would run on one thread anyway run as plain calls.
 //
-// CHOLMOD's supernodal factorization opens a parallel region for each of its inner loops, about
-// a hundred per factorization at N = 500, and oedo keeps them on one thread (cholmod_wrap.cpp).
-// libgomp still builds a team of one for each and ends it at a barrier whose last arrival wakes the
-// other members, of which there are none, by a futex system call. On this project's virtual
-// machine those calls took 1.4-1.7 ms of a 6-14 ms factorization (bench/README.md, session 28).
+// CHOLMOD's supernodal factorization opens parallel regions for its inner loops, and oedo keeps
+// them on one thread (cholmod_wrap.cpp). libgomp still builds a team of one for each and ends it at
+// a barrier whose last arrival wakes the other members, of which there are none, by a futex system
+// call: 3442 of them per analysis, factorization, certification and zero-mode count of a main-job
+// state (strace), 1.6-1.8 ms of a 6-13 ms factorization on this project's virtual machine
+// (bench/README.md, session 28).
 // serial_regions.cpp defines GCC's entry point for a parallel region, GOMP_parallel, in the
 // program itself, which the dynamic linker binds ahead of libgomp's for CHOLMOD as for oedo: a
 // region OpenMP would give one thread (one requested, or no active level left), opened where no

@@ -11,6 +11,7 @@ namespace {
 /// The thread the spare factorizations run on, one for the process, outside any OpenMP team. A
 /// thread started per pair cost every pair about 9 ms more (OpenBLAS sets up each new thread's
 /// buffers afresh): the first passes took 106.9 s of wall against 63.9 s (bench/README.md, session 28).
+/// One job at a time: oedo runs one Newton minimization at a time.
 class SpareThread {
  public:
   static SpareThread& instance() {
