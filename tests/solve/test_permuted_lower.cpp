@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "solve/cholmod_wrap.hpp"
-#include "support/grid_laplacian.hpp"
+#include "support/supernodal_factorization.hpp"
 
 namespace oedo::detail {
 namespace {
@@ -20,26 +20,15 @@ struct Factored {
 
 /// Factorizes h + shift I for each shift in turn, by one factor, and returns the last.
 Factored factor_with(bool kept, const Eigen::SparseMatrix<double>& h, const std::vector<double>& shifts) {
-  CholmodCommon common(true);
-  UpperBlockMatrix matrix(common.get());
-  std::vector<int> group(h.rows());
-  for (int d = 0; d < h.rows(); ++d) group[d] = d;
-  matrix.update_pattern(h, group);
-  CholmodFactor factor(common.get());
-  factor.keep_permuted_lower(kept);
+  testing::SupernodalFactorization f(h);
+  f.factor.keep_permuted_lower(kept);
+  for (const double shift : shifts) EXPECT_EQ(f.factorize(shift), FactorStatus::ok);
   Factored out;
-  matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
-  EXPECT_TRUE(factor.analyze(matrix.get()));
-  EXPECT_TRUE(factor.get()->is_super);
-  for (const double shift : shifts) {
-    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Constant(h.rows(), shift));
-    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
-  }
-  out.x = factor.solve(Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0));
-  const cholmod_factor* l = factor.get();
+  out.x = f.solve();
+  const cholmod_factor* l = f.factor.get();
   const auto* lx = static_cast<const double*>(l->x);
   out.values.assign(lx, lx + l->xsize);
-  out.builds = factor.permuted_lower_builds();
+  out.builds = f.factor.permuted_lower_builds();
   return out;
 }
 

@@ -4,47 +4,26 @@
 
 #include <omp.h>
 
-#include <Eigen/SparseCore>
 #include <cstring>
 #include <thread>
 #include <vector>
 
 #include "oedo/solve/blas_library.hpp"
-#include "solve/cholmod_wrap.hpp"
 #include "solve/serial_regions.hpp"
-#include "support/grid_laplacian.hpp"
+#include "support/supernodal_factorization.hpp"
 
 namespace oedo::detail {
 namespace {
 
-/// A supernodal LL' of h, analysed at construction (METIS's ordering: its random numbers are one
-/// state per process, so analyses may not run at once) and factorized by solve().
-struct Factorization {
-  explicit Factorization(const Eigen::SparseMatrix<double>& h) : h(h), matrix(common.get()), factor(common.get()) {
-    std::vector<int> group(h.rows());
-    for (int d = 0; d < h.rows(); ++d) group[d] = d;
-    matrix.update_pattern(h, group);
-    EXPECT_TRUE(factor.analyze(matrix.get()));
-    EXPECT_TRUE(factor.get()->is_super) << "the test needs CHOLMOD's supernodal factorization";
-  }
-  /// x = A^-1 b; *regions: how many ran inline meanwhile (in any thread).
-  Eigen::VectorXd solve(long* regions = nullptr) {
-    matrix.fill(h, Eigen::VectorXd(), std::vector<char>(h.rows(), 0), Eigen::VectorXd::Zero(h.rows()));
-    const long before = serial_regions_run_inline();
-    EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::ok);
-    if (regions) *regions = serial_regions_run_inline() - before;
-    return factor.solve(Eigen::VectorXd::LinSpaced(h.rows(), -1.0, 2.0));
-  }
-  const Eigen::SparseMatrix<double>& h;
-  CholmodCommon common{true};
-  UpperBlockMatrix matrix;
-  CholmodFactor factor;
-};
-
+/// x = A^-1 b by a supernodal LL', with the regions inline or not; *regions: how many ran inline
+/// during the factorization (in any thread).
 Eigen::VectorXd solve_with(bool inline_regions, const Eigen::SparseMatrix<double>& h, long* regions = nullptr) {
   set_serial_regions_inline(inline_regions);
-  Factorization f(h);
-  Eigen::VectorXd x = f.solve(regions);
+  testing::SupernodalFactorization f(h);
+  const long before = serial_regions_run_inline();
+  EXPECT_EQ(f.factorize(0.0), FactorStatus::ok);
+  if (regions) *regions = serial_regions_run_inline() - before;
+  Eigen::VectorXd x = f.solve();
   set_serial_regions_inline(true);
   return x;
 }
@@ -72,10 +51,14 @@ TEST(SerialRegions, TwoFactorizationsAtOnceKeepTheirBitsAndRestoreTheIcv) {
   const Eigen::VectorXd alone = solve_with(true, h);
   const int levels = omp_get_max_active_levels();
   for (int round = 0; round < 5; ++round) {
-    Factorization a(h), b(h);
+    testing::SupernodalFactorization a(h), b(h);
     Eigen::VectorXd x[2];
+    auto solve = [](testing::SupernodalFactorization& f, Eigen::VectorXd& into) {
+      EXPECT_EQ(f.factorize(0.0), FactorStatus::ok);
+      into = f.solve();
+    };
     {
-      std::jthread first([&] { x[0] = a.solve(); }), second([&] { x[1] = b.solve(); });
+      std::jthread first([&] { solve(a, x[0]); }), second([&] { solve(b, x[1]); });
     }
     for (const Eigen::VectorXd& v : x) {
       ASSERT_EQ(v.size(), alone.size());
