@@ -30,7 +30,12 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
     out.triplets.clear();
     out.triplets.reserve(expected_triplets_ + expected_triplets_ / 8);
   }
-  ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
+  // A value alone (a trial step) looks at the hard limit first: past it the other terms are not
+  // needed, and many trials are past it (1635 of the 7429 evaluations of the main job's 59 first
+  // passes, 487 of 1104 in the dearest; bench/README.md, session 29). The parts are separate sums, so the order
+  // changes no bits; with derivatives the terms keep their order, which the gradient's sums follow.
+  const bool limit_first = need == Need::value;
+  if (!limit_first) ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
   const std::vector<CandidatePair>& candidates = contacts_.candidates(state);
   // Either loop gives the same bits, so the choice, made from the last evaluation, leaves the
   // evaluation a function of the state alone.
@@ -40,11 +45,13 @@ Evaluation Enthalpy::evaluate(const State& state, const DofMap& dofs, Need need)
   const CoreResult walls = add_wall_energy(state, dofs, model_, out);
   ev.energy.core = core.energy;
   ev.energy.walls = walls.energy;
-  ev.energy.load = add_load_energy(state, dofs, model_, pressure_, out);
   ev.max_overlap = std::max(core.max_overlap, walls.max_overlap);
   ev.contacts = core.contacts;
   ev.wall_contacts = walls.contacts;
   ev.feasible = std::isfinite(ev.energy.core) && std::isfinite(ev.energy.walls);
+  if (limit_first && !ev.feasible) return ev;
+  if (limit_first) ev.energy.bonds = add_bond_energy(state, dofs, model_, out, threads_, &bond_groups_);
+  ev.energy.load = add_load_energy(state, dofs, model_, pressure_, out);
   ev.gradient = std::move(out.gradient);
   if (need == Need::hessian) expected_triplets_ = out.triplets.size();
   ev.triplets = std::move(out.triplets);

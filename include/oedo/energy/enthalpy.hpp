@@ -27,7 +27,9 @@ struct Evaluation {
   EnergyParts energy;
   Eigen::VectorXd gradient;                      ///< empty for Need::value
   std::vector<Eigen::Triplet<double>> triplets;  ///< Hessian, upper triangle (row <= col), for Need::hessian
-  bool feasible = true;  ///< false past the core's hard limit or with a box outside Model::box_in_domain
+  /// false past the core's hard limit or with a box outside Model::box_in_domain. A Need::value
+  /// evaluation past the limit stops after the core and wall terms: its bond and load parts stay 0.
+  bool feasible = true;
   double max_overlap = 0.0;                      ///< largest pair or wall overlap
   int contacts = 0;                              ///< overlapping pairs
   int wall_contacts = 0;
