@@ -39,7 +39,7 @@ struct Row {
   bool inline_regions = true;
   bool permuted_lower = true;
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
-  double value = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
+  double value = 0.0, past_limit = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double certify = 0.0, zero_modes = 0.0;  ///< Newton's certification of a minimum; its zero-mode count
   double factor_nnz = 0.0;  ///< nonzeros of L
   double flops = 0.0;       ///< of one numeric factorization, CHOLMOD's count from the analysis
@@ -92,6 +92,12 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   oedo::Evaluation ev;
   row.value = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::value); });
   row.contacts = ev.contacts + ev.wall_contacts;
+  if (model.hard_limit && state.size() >= 2) {
+    // A trial past the hard limit, as a halved Newton step meets it: sphere 1 pressed into sphere 0.
+    oedo::State past = state;
+    past.position[1] = past.position[0] + Eigen::Vector3d(2.0 * model.a - 1.5 * model.delta_max, 0.0, 0.0);
+    row.past_limit = time_median(repeat, [&] { enthalpy.evaluate(past, dofs, oedo::Need::value); });
+  }
   row.gradient = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::gradient); });
   if (evaluations_only) return row;  // the L-BFGS kernels; the rest is Newton's and costs seconds per state
   row.hessian = time_median(repeat, [&] { ev = enthalpy.evaluate(state, dofs, oedo::Need::hessian); });
@@ -131,16 +137,16 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %s\n", "state", "thr", "P/P_o", "dofs",
-              "bonds", "contacts", "nnz(H)", "value[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %9s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %s\n", "state", "thr", "P/P_o", "dofs",
+              "bonds", "contacts", "nnz(H)", "value[ms]", "past[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
               "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %d\n",
-              r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.gradient,
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %d\n",
+              r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.past_limit, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
               r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
