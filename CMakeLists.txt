@@ -23,6 +23,9 @@ find_path(LBFGSPP_INCLUDE_DIR LBFGS.h PATHS /usr/include REQUIRED)  # liblbfgspp
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
+# oedo's own supernodal factorization calls BLAS and LAPACK itself (libsuitesparse-dev brings both;
+# the loaded libraries are Debian's alternatives, OpenBLAS with debian-packages.txt).
+find_package(LAPACK REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -37,7 +40,8 @@ target_include_directories(oedo_core PUBLIC include ${CMAKE_BINARY_DIR}/generate
 target_include_directories(oedo_core SYSTEM PRIVATE ${LBFGSPP_INCLUDE_DIR})
 target_include_directories(oedo_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(oedo_core PUBLIC Eigen3::Eigen NLopt::nlopt ${HDF5_C_LIBRARIES}
-  tomlplusplus::tomlplusplus fmt::fmt OpenMP::OpenMP_CXX ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+  tomlplusplus::tomlplusplus fmt::fmt OpenMP::OpenMP_CXX ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY}
+  LAPACK::LAPACK)
 
 file(GLOB_RECURSE OEDO_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(oedo ${OEDO_CLI_SOURCES})

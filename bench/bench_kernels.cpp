@@ -38,6 +38,7 @@ struct Row {
   std::string relax = "default";
   bool inline_regions = true;
   bool permuted_lower = true;
+  int own_numeric = 0;
   int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, past_limit = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double certify = 0.0, zero_modes = 0.0;  ///< Newton's certification of a minimum; its zero-mode count
@@ -75,9 +76,20 @@ void set_relax(cholmod_common* c, const std::string& relax) {
   }
 }
 
+/// One combination of the settings measured in turn.
+struct Setting {
+  std::string relax;
+  int threads = 1;
+  bool inline_regions = true;
+  bool permuted_lower = true;
+  int own_numeric = 0;  ///< threads of oedo's own numeric factorization, 0 = CHOLMOD's
+};
+
 Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
-            const std::string& ordering, int threads, const std::string& relax, bool evaluations_only,
-            bool permuted_lower) {
+            const std::string& ordering, const Setting& setting, bool evaluations_only) {
+  const int threads = setting.threads;
+  const std::string& relax = setting.relax;
+  const bool permuted_lower = setting.permuted_lower;
   const oedo::DofMap dofs = oedo::DofMap::build(state, model);
   const oedo::Enthalpy enthalpy(model, p * model.P_o, threads);
   Row row;
@@ -86,6 +98,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   row.relax = relax;
   row.inline_regions = oedo::detail::serial_regions_inline();
   row.permuted_lower = permuted_lower;
+  row.own_numeric = setting.own_numeric;
   row.pressure = p;
   row.dofs = dofs.size;
   row.bonds = state.bonds.size();
@@ -120,6 +133,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   });
   oedo::detail::CholmodFactor factor(common.get());
   factor.keep_permuted_lower(permuted_lower);
+  factor.use_own_numeric(setting.own_numeric);
   factor.analyze(matrix.get());
   row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
   row.factor_nnz = static_cast<double>(common.get()->lnz);
@@ -137,20 +151,20 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %9s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %9s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %6s %s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "past[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower", "own");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %d\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %6d %d\n",
               r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.past_limit, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
               r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
-              r.relax.c_str(), r.inline_regions ? 1 : 0, r.permuted_lower ? 1 : 0);
+              r.relax.c_str(), r.inline_regions ? 1 : 0, r.permuted_lower ? 1 : 0, r.own_numeric);
   std::fflush(stdout);
 }
 
@@ -193,6 +207,11 @@ int main(int argc, char** argv) {
                  "the factorization from tril(P A P') kept between calls (1) or from CHOLMOD's own transpose at "
                  "every call (0), each measured in turn (permuted_lower.hpp)")
       ->capture_default_str();
+  std::vector<int> own_numeric{0};
+  app.add_option("--own-numeric", own_numeric,
+                 "the supernodal numeric factorization by CHOLMOD (0) or by oedo's own on that many threads "
+                 "(supernodal_numeric.hpp), each measured in turn")
+      ->capture_default_str();
   bool evaluations_only = false;
   app.add_flag("--evaluations-only", evaluations_only,
                "value and gradient alone (L-BFGS's kernels); the other columns print 0");
@@ -200,35 +219,33 @@ int main(int argc, char** argv) {
   try {
     std::printf("# blas: %s\n", oedo::blas_description().c_str());
     print_header();
+    // Every combination of the settings, measured in turn on each state.
+    std::vector<Setting> settings;
+    for (const std::string& r : relax)
+      for (int t : threads)
+        for (int on : inline_regions)
+          for (int pl : permuted_lower)
+            for (int own : own_numeric) settings.push_back({r, t, on != 0, pl != 0, own});
+    auto measure_all = [&](const std::string& label, const oedo::State& state, const oedo::Model& model, double p) {
+      for (const Setting& setting : settings) {
+        oedo::detail::set_serial_regions_inline(setting.inline_regions);
+        print(measure(label, state, model, p, repeat, ordering, setting, evaluations_only));
+      }
+    };
     if (from.empty()) {
       const oedo::Scene scene =
           oedo::load_scene(file.empty() ? std::nullopt : std::optional<std::filesystem::path>(file), overrides);
       const oedo::Model model = oedo::Model::from_scene(scene);
-      const oedo::State state = oedo::build_initial_state(scene, model);
-      for (const std::string& r : relax)
-        for (int t : threads)
-          for (int on : inline_regions)
-            for (int pl : permuted_lower) {
-              oedo::detail::set_serial_regions_inline(on != 0);
-              print(measure("fresh build", state, model, scene.pressure.first, repeat, ordering, t, r, evaluations_only,
-                            pl != 0));
-            }
+      measure_all("fresh build", oedo::build_initial_state(scene, model), model, scene.pressure.first);
       return 0;
     }
     const oedo::Scene scene = oedo::parse_scene(oedo::read_header(from).scene_toml, from + ":/scene");
     const oedo::Model model = oedo::Model::from_scene(scene);
     const int count = oedo::snapshot_count(from);
     for (const int k : oedo::bench::parse_snapshot_list(snapshots, count)) {
-      const oedo::State state = oedo::read_snapshot(from, k);
       const double p = oedo::read_snapshot_attributes(from, k).at("pressure");
-      for (const std::string& r : relax)
-        for (int t : threads)
-          for (int on : inline_regions)
-            for (int pl : permuted_lower) {
-              oedo::detail::set_serial_regions_inline(on != 0);
-              print(measure("snapshot " + std::to_string(k), state, model, p > 0.0 ? p : scene.pressure.first, repeat,
-                            ordering, t, r, evaluations_only, pl != 0));
-            }
+      measure_all("snapshot " + std::to_string(k), oedo::read_snapshot(from, k), model,
+                  p > 0.0 ? p : scene.pressure.first);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_kernels: %s\n", e.what());

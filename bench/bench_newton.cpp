@@ -70,6 +70,12 @@ int main(int argc, char** argv) {
                  "NewtonOptions::speculative_shifts (with --threads 2 or more: the next shift factorized beside each "
                  "one tried)")
       ->capture_default_str();
+  int factorization_threads = -1;
+  app.add_option("--factorization-threads", factorization_threads,
+                 "NewtonOptions::factorization_threads (0: CHOLMOD's numeric factorization; n: oedo's own on n "
+                 "threads; -1: as a run sets it, the energy terms' threads from two on, else 0)")
+      ->check(CLI::Range(-1, 256))
+      ->capture_default_str();
   bool own_pressure = false;
   app.add_flag("--own-pressure", own_pressure,
                "minimize each snapshot at its own pressure instead of the next one (a stalled step's stored state "
@@ -103,6 +109,8 @@ int main(int argc, char** argv) {
       options.barrier_duals = barrier_duals;
       options.undamped_retry = undamped_retry;
       options.speculative_shifts = speculative_shifts;
+      options.factorization_threads =
+          factorization_threads >= 0 ? factorization_threads : (enthalpy.threads() >= 2 ? enthalpy.threads() : 0);
       options.initial_shift = initial_shift;
       options.linear = linear == "cg"     ? oedo::NewtonLinear::cg
                        : linear == "auto" ? oedo::NewtonLinear::automatic

@@ -125,10 +125,22 @@ bool CholmodFactor::copy_analysis(const CholmodFactor& other) {
 FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
   c_->status = CHOLMOD_OK;
   if (!l_) return FactorStatus::fatal;
-  const SerialOpenMP serial;
   int ok = 0;
   const int* perm = static_cast<const int*>(l_->Perm);
-  if (keep_permuted_ && l_->is_super && a->stype > 0 && perm) {
+  const bool permuted = keep_permuted_ && l_->is_super && a->stype > 0 && perm;
+  if (permuted && own_threads_ > 0) {
+    // Outside SerialOpenMP, whose max-active-levels 0 would keep the workers' team to one thread.
+    // Nothing here enters CHOLMOD's OpenMP regions.
+    cholmod_sparse* s = permuted_.of(a, perm);
+    if (!s) return FactorStatus::fatal;
+    if (planned_generation_ != generation_) {
+      numeric_.plan(l_);
+      planned_generation_ = generation_;
+    }
+    return numeric_.factorize(s, l_, c_, own_threads_);
+  }
+  const SerialOpenMP serial;
+  if (permuted) {
     cholmod_sparse* s = permuted_.of(a, perm);
     if (!s) return FactorStatus::fatal;
     // s is permuted already: under the natural ordering CHOLMOD factorizes it as it is. The

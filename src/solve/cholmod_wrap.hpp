@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "permuted_lower.hpp"
+#include "supernodal_numeric.hpp"
 
 namespace oedo::detail {
 
@@ -82,6 +83,10 @@ class CholmodFactor {
   /// (permuted_lower.hpp), the same bits as CHOLMOD's own transpose; false: CHOLMOD's (to compare).
   FactorStatus factorize(cholmod_sparse* a);
   void keep_permuted_lower(bool on) { keep_permuted_ = on; }
+  /// threads > 0: a supernodal factor's numeric factorization by oedo's own (supernodal_numeric.hpp)
+  /// on that many threads, the same bits on any number; 0: CHOLMOD's (the default). Needs the kept
+  /// permuted lower triangle; a simplicial analysis stays CHOLMOD's.
+  void use_own_numeric(int threads) { own_threads_ = threads; }
   int permuted_lower_builds() const { return permuted_.builds(); }
   /// x = A^-1 b with the last successful factorization; sys another CHOLMOD_* system if needed.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int sys = CHOLMOD_A);
@@ -94,6 +99,9 @@ class CholmodFactor {
   long generation_ = 0;
   PermutedLower permuted_;
   bool keep_permuted_ = true;
+  SupernodalNumeric numeric_;
+  int own_threads_ = 0;
+  long planned_generation_ = -1;  ///< the analysis numeric_ was planned for
 };
 
 /// Sums the triplets on and above the diagonal (all of an Evaluation's) into a compressed n x n

@@ -162,6 +162,8 @@ class Solver {
     if (opt_.speculative_shifts && enthalpy.threads() >= 2 && opt_.linear != NewtonLinear::cg &&
         blas_allows_concurrent_calls())
       speculation_ = std::make_unique<detail::ShiftSpeculation>();
+    // The speculation's spare factorizations are CHOLMOD's: the taken ones must have the same bits.
+    factor_.use_own_numeric(speculation_ ? 0 : opt_.factorization_threads);
   }
 
   MinimizeSummary run();

@@ -16,6 +16,8 @@ bool NewtonOptions::is_valid(std::string* message) const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(tolerance)) return fail("tolerance", tolerance, "> 0");
   if (max_iterations < 0) return fail("max_iterations", max_iterations, ">= 0");
+  if (factorization_threads < 0 || factorization_threads > 256)
+    return fail("factorization_threads", factorization_threads, "in [0, 256] (0: CHOLMOD's)");
   if (!positive(min_shift)) return fail("min_shift", min_shift, "> 0");
   if (!positive(max_shift) || max_shift <= min_shift) return fail("max_shift", max_shift, "> min_shift");
   if (!positive(initial_shift) || initial_shift < min_shift || initial_shift > max_shift)

@@ -75,6 +75,12 @@ struct NewtonOptions {
   /// job's 59 first passes on two threads took 56.8 s without and 58.1-58.6 s with, three N = 2000
   /// passes 31.6 / 32.8 s without and 33.8 / 33.3 s with (bench/README.md, session 28).
   bool speculative_shifts = false;
+  /// The supernodal factorizations' numeric part: 0 by CHOLMOD, n >= 1 by oedo's own
+  /// (solve/supernodal_numeric.hpp), independent subtrees of supernodes on n threads at once: the
+  /// same bits on any n, not CHOLMOD's. As fast as CHOLMOD's on one thread, 1.2x faster on two at
+  /// the main job's dense states (bench/README.md, session 29); equilibrate uses it from two
+  /// threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
+  int factorization_threads = 0;
   /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
   /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
   /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
