@@ -77,7 +77,7 @@ struct NewtonOptions {
   bool speculative_shifts = false;
   /// The supernodal factorizations' numeric part: 0 by CHOLMOD, n >= 1 by oedo's own
   /// (solve/supernodal_numeric.hpp), independent subtrees of supernodes on n threads at once: the
-  /// same bits on any n, not CHOLMOD's. As fast as CHOLMOD's on one thread, 1.2x faster on two at
+  /// same bits on any n, not CHOLMOD's. As fast as CHOLMOD's on one thread, 1.1-1.2x faster on two at
   /// the main job's dense states (bench/README.md, session 29); equilibrate uses it from two
   /// threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
   int factorization_threads = 0;
