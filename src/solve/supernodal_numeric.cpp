@@ -1,7 +1,6 @@
 #include "supernodal_numeric.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <condition_variable>
 #include <mutex>
 
