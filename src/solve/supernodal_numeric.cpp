@@ -4,6 +4,8 @@
 #include <condition_variable>
 #include <mutex>
 
+#include <omp.h>
+
 #include "cholmod_wrap.hpp"
 
 extern "C" {
@@ -109,11 +111,21 @@ FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_f
   const int n = static_cast<int>(L->n), ns = static_cast<int>(L->nsuper);
   int failed = n;  // the smallest failed column found
 
-  if (threads <= 1 || ns < 2) {
-    std::vector<int> map(n);
-    std::vector<double> work(std::max<std::size_t>(work_size_, 1));
+  // Each worker's map and update block, kept from call to call rather than allocated and zeroed at
+  // each (the difference is within this machine's noise at N = 500: bench_kernels --own-numeric).
+  const int workers = threads <= 1 || ns < 2 ? 1 : threads;
+  if (static_cast<int>(maps_.size()) < workers) {
+    maps_.resize(workers);
+    works_.resize(workers);
+  }
+  for (int t = 0; t < workers; ++t) {
+    if (maps_[t].size() < static_cast<std::size_t>(n)) maps_[t].resize(n);
+    if (works_[t].size() < std::max<std::size_t>(work_size_, 1)) works_[t].resize(std::max<std::size_t>(work_size_, 1));
+  }
+
+  if (workers == 1) {
     for (int s = 0; s < ns && failed == n; ++s)
-      if (const int info = factorize_supernode(s, lower, L, map, work)) failed = super_[s] + info - 1;
+      if (const int info = factorize_supernode(s, lower, L, maps_[0], works_[0])) failed = super_[s] + info - 1;
   } else {
     // The workers take supernodes whose children are all done, in the order they become ready; a
     // supernode's result does not depend on that order.
@@ -125,9 +137,7 @@ FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_f
       if (waiting[s] == 0) ready.push_back(s);  // popped from the back: lowest index first
     int done = 0;
     bool stop = false;
-    auto worker = [&] {
-      std::vector<int> map(n);
-      std::vector<double> work(std::max<std::size_t>(work_size_, 1));
+    auto worker = [&](std::vector<int>& map, std::vector<double>& work) {
       std::unique_lock<std::mutex> lock(mutex);
       while (true) {
         changed.wait(lock, [&] { return stop || done == ns || !ready.empty(); });
@@ -150,8 +160,11 @@ FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_f
     // On OpenMP's own threads, those the energy terms run on: a thread of its own beside them
     // competed with libgomp's idle workers, which spin for a while after each region (a Newton pass
     // on two threads took 56 s of wall against 52 s with the numeric factorization on one).
-#pragma omp parallel num_threads(threads)
-    worker();
+#pragma omp parallel num_threads(workers)
+    {
+      const int t = omp_get_thread_num();  // fewer than asked inside another team
+      worker(maps_[t], works_[t]);
+    }
   }
   L->minor = static_cast<size_t>(failed);
   if (failed < n) {

@@ -52,6 +52,8 @@ class SupernodalNumeric {
   std::vector<int> children_;  ///< per supernode
   std::vector<int> super_;     ///< the supernodes' first columns, as planned for
   std::size_t work_size_ = 0;  ///< the largest update block, in doubles
+  std::vector<std::vector<int>> maps_;      ///< per worker: row -> position in the current supernode
+  std::vector<std::vector<double>> works_;  ///< per worker: the update block
 };
 
 }  // namespace oedo::detail
