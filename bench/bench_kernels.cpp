@@ -30,16 +30,20 @@ namespace {
 using oedo::bench::median;
 using oedo::bench::time_median;
 
-
+/// One combination of the settings measured in turn.
+struct Setting {
+  std::string relax;
+  int threads = 1;
+  bool inline_regions = true;
+  bool permuted_lower = true;
+  int own_numeric = 0;  ///< threads of oedo's own numeric factorization, 0 = CHOLMOD's
+};
 
 struct Row {
   std::string label;
   double pressure = 0.0;
-  std::string relax = "default";
-  bool inline_regions = true;
-  bool permuted_lower = true;
-  int own_numeric = 0;
-  int threads = 1, dofs = 0, bonds = 0, contacts = 0, nnz = 0;
+  Setting setting;  ///< what it was measured with
+  int dofs = 0, bonds = 0, contacts = 0, nnz = 0;
   double value = 0.0, past_limit = 0.0, gradient = 0.0, hessian = 0.0, matrix = 0.0, analyse = 0.0, factorize = 0.0;
   double certify = 0.0, zero_modes = 0.0;  ///< Newton's certification of a minimum; its zero-mode count
   double factor_nnz = 0.0;  ///< nonzeros of L
@@ -76,15 +80,6 @@ void set_relax(cholmod_common* c, const std::string& relax) {
   }
 }
 
-/// One combination of the settings measured in turn.
-struct Setting {
-  std::string relax;
-  int threads = 1;
-  bool inline_regions = true;
-  bool permuted_lower = true;
-  int own_numeric = 0;  ///< threads of oedo's own numeric factorization, 0 = CHOLMOD's
-};
-
 Row measure(const std::string& label, const oedo::State& state, const oedo::Model& model, double p, int repeat,
             const std::string& ordering, const Setting& setting, bool evaluations_only) {
   const int threads = setting.threads;
@@ -94,11 +89,8 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   const oedo::Enthalpy enthalpy(model, p * model.P_o, threads);
   Row row;
   row.label = label;
-  row.threads = threads;
-  row.relax = relax;
-  row.inline_regions = oedo::detail::serial_regions_inline();
-  row.permuted_lower = permuted_lower;
-  row.own_numeric = setting.own_numeric;
+  row.setting = setting;
+  row.setting.inline_regions = oedo::detail::serial_regions_inline();
   row.pressure = p;
   row.dofs = dofs.size;
   row.bonds = state.bonds.size();
@@ -160,11 +152,12 @@ void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
   std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %6d %d\n",
-              r.label.c_str(), r.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.past_limit, 1e3 * r.gradient,
+              r.label.c_str(), r.setting.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.past_limit, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
               r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
-              r.relax.c_str(), r.inline_regions ? 1 : 0, r.permuted_lower ? 1 : 0, r.own_numeric);
+              r.setting.relax.c_str(), r.setting.inline_regions ? 1 : 0, r.setting.permuted_lower ? 1 : 0,
+              r.setting.own_numeric);
   std::fflush(stdout);
 }
 
