@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
       options.undamped_retry = undamped_retry;
       options.speculative_shifts = speculative_shifts;
       options.factorization_threads =
-          factorization_threads >= 0 ? factorization_threads : (enthalpy.threads() >= 2 ? enthalpy.threads() : 0);
+          factorization_threads >= 0 ? factorization_threads
+                                     : oedo::NewtonOptions::factorization_threads_for(enthalpy.threads());
       options.initial_shift = initial_shift;
       options.linear = linear == "cg"     ? oedo::NewtonLinear::cg
                        : linear == "auto" ? oedo::NewtonLinear::automatic

@@ -125,9 +125,8 @@ MinimizeSummary minimize(State& state, const Model& model, double pressure, cons
   o.barrier_duals = solver.barrier_duals;
   o.linear = solver.newton_linear;
   o.count_zero_modes = false;  // counted once, after the pass that changed nothing (equilibrate)
-  // On two or more threads the factorizations run on them too (oedo's own numeric factorization,
-  // 1.1-1.2x faster there); on one, CHOLMOD's, as fast alone and the path it has always taken.
-  o.factorization_threads = solver.threads >= 2 ? solver.threads : 0;
+  // On two or more threads the factorizations run on them too (1.1-1.2x faster there).
+  o.factorization_threads = NewtonOptions::factorization_threads_for(solver.threads);
   if (progress.listening()) {
     o.on_accept = [&](const State& now, const Evaluation& ev) {
       progress.iteration(measure_residual(ev.gradient, dofs, residual_scales(now, model, pressure)).relative);

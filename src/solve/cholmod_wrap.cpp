@@ -127,12 +127,14 @@ FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
   if (!l_) return FactorStatus::fatal;
   int ok = 0;
   const int* perm = static_cast<const int*>(l_->Perm);
-  const bool permuted = keep_permuted_ && l_->is_super && a->stype > 0 && perm;
-  if (permuted && own_threads_ > 0) {
+  cholmod_sparse* s = nullptr;
+  if (keep_permuted_ && l_->is_super && a->stype > 0 && perm) {
+    s = permuted_.of(a, perm);
+    if (!s) return FactorStatus::fatal;
+  }
+  if (s && own_threads_ > 0) {
     // Outside SerialOpenMP, whose max-active-levels 0 would keep the workers' team to one thread.
     // Nothing here enters CHOLMOD's OpenMP regions.
-    cholmod_sparse* s = permuted_.of(a, perm);
-    if (!s) return FactorStatus::fatal;
     if (planned_generation_ != generation_) {
       numeric_.plan(l_);
       planned_generation_ = generation_;
@@ -140,9 +142,7 @@ FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
     return numeric_.factorize(s, l_, c_, own_threads_);
   }
   const SerialOpenMP serial;
-  if (permuted) {
-    cholmod_sparse* s = permuted_.of(a, perm);
-    if (!s) return FactorStatus::fatal;
+  if (s) {
     // s is permuted already: under the natural ordering CHOLMOD factorizes it as it is. The
     // ordering goes back at once, so that solves still apply the permutation.
     const int ordering = l_->ordering;

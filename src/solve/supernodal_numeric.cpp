@@ -118,9 +118,10 @@ FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_f
     maps_.resize(workers);
     works_.resize(workers);
   }
+  const std::size_t work_size = std::max<std::size_t>(work_size_, 1);
   for (int t = 0; t < workers; ++t) {
     if (maps_[t].size() < static_cast<std::size_t>(n)) maps_[t].resize(n);
-    if (works_[t].size() < std::max<std::size_t>(work_size_, 1)) works_[t].resize(std::max<std::size_t>(work_size_, 1));
+    if (works_[t].size() < work_size) works_[t].resize(work_size);
   }
 
   if (workers == 1) {

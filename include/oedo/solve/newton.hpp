@@ -81,6 +81,9 @@ struct NewtonOptions {
   /// the main job's dense states (bench/README.md, session 29); equilibrate uses it from two
   /// threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
   int factorization_threads = 0;
+  /// What a run sets factorization_threads to for energy terms on `threads` threads: the same from
+  /// two on, else 0 (CHOLMOD's: as fast on one thread, and the path runs have always taken).
+  static int factorization_threads_for(int threads) { return threads >= 2 ? threads : 0; }
   /// Trust radius: starts at max_step and never exceeds it; triples after a full step with ratio
   /// > 3/4 that used at least half of it, drops to a quarter of the step after a ratio < 1/4 or a
   /// rejection, and stays after a step shortened by halving (it met a contact or the hard limit,
