@@ -37,6 +37,7 @@ struct Setting {
   bool inline_regions = true;
   bool permuted_lower = true;
   int own_numeric = 0;  ///< threads of oedo's own numeric factorization, 0 = CHOLMOD's
+  int panel_width = oedo::detail::SupernodalNumeric::default_panel_width;  ///< of the own one
 };
 
 struct Row {
@@ -126,6 +127,7 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
   oedo::detail::CholmodFactor factor(common.get());
   factor.keep_permuted_lower(permuted_lower);
   factor.use_own_numeric(setting.own_numeric);
+  factor.set_panel_width(setting.panel_width);
   factor.analyze(matrix.get());
   row.factorize = time_median(repeat, [&] { factor.factorize(matrix.get()); });
   row.factor_nnz = static_cast<double>(common.get()->lnz);
@@ -143,21 +145,21 @@ Row measure(const std::string& label, const oedo::State& state, const oedo::Mode
 }
 
 void print_header() {
-  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %9s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %6s %s\n", "state", "thr", "P/P_o", "dofs",
+  std::printf("%-14s %3s %9s %6s %7s %8s %9s %10s %9s %10s %10s %8s %8s %9s %10s %10s %10s %8s %11s %13s %-9s %6s %6s %3s %s\n", "state", "thr", "P/P_o", "dofs",
               "bonds", "contacts", "nnz(H)", "value[ms]", "past[ms]", "grad[ms]", "hess[ms]", "ns/bond", "ns/cont",
-              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower", "own");
+              "matrix[ms]", "analyse[ms]", "factor[ms]", "nnz(L)", "GFlop/s", "certify[ms]", "zeromodes[ms]", "relax", "inline", "plower", "own", "panel");
 }
 
 void print(const Row& r) {
   // ns per bond and per contact: of the gradient evaluation, with the other one's share unknown, so
   // each is the whole time divided by its count (an upper bound on either).
-  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %6d %d\n",
+  std::printf("%-14s %3d %9.3g %6d %7d %8d %9d %10.3f %9.3f %10.3f %10.3f %8.1f %8.1f %9.3f %10.3f %10.3f %10.0f %8.2f %11.3f %13.3f %-9s %6d %6d %3d %d\n",
               r.label.c_str(), r.setting.threads, r.pressure, r.dofs, r.bonds, r.contacts, r.nnz, 1e3 * r.value, 1e3 * r.past_limit, 1e3 * r.gradient,
               1e3 * r.hessian, r.bonds ? 1e9 * r.gradient / r.bonds : 0.0,
               r.contacts ? 1e9 * r.gradient / r.contacts : 0.0, 1e3 * r.matrix, 1e3 * r.analyse, 1e3 * r.factorize, r.factor_nnz,
               r.factorize > 0.0 ? 1e-9 * r.flops / r.factorize : 0.0, 1e3 * r.certify, 1e3 * r.zero_modes,
               r.setting.relax.c_str(), r.setting.inline_regions ? 1 : 0, r.setting.permuted_lower ? 1 : 0,
-              r.setting.own_numeric);
+              r.setting.own_numeric, r.setting.panel_width);
   std::fflush(stdout);
 }
 
@@ -205,6 +207,12 @@ int main(int argc, char** argv) {
                  "the supernodal numeric factorization by CHOLMOD (0) or by oedo's own on that many threads "
                  "(supernodal_numeric.hpp), each measured in turn")
       ->capture_default_str();
+  std::vector<int> panel_width{oedo::detail::SupernodalNumeric::default_panel_width};
+  app.add_option("--panel-width", panel_width,
+                 "the own numeric factorization splits supernodes of at least twice this many columns into panels "
+                 "of width [w, 2w) that threads share, each measured in turn")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   bool evaluations_only = false;
   app.add_flag("--evaluations-only", evaluations_only,
                "value and gradient alone (L-BFGS's kernels); the other columns print 0");
@@ -218,7 +226,8 @@ int main(int argc, char** argv) {
       for (int t : threads)
         for (int on : inline_regions)
           for (int pl : permuted_lower)
-            for (int own : own_numeric) settings.push_back({r, t, on != 0, pl != 0, own});
+            for (int own : own_numeric)
+              for (int w : panel_width) settings.push_back({r, t, on != 0, pl != 0, own, w});
     auto measure_all = [&](const std::string& label, const oedo::State& state, const oedo::Model& model, double p) {
       for (const Setting& setting : settings) {
         oedo::detail::set_serial_regions_inline(setting.inline_regions);

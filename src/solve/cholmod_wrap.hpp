@@ -87,6 +87,11 @@ class CholmodFactor {
   /// on that many threads, the same bits on any number; 0: CHOLMOD's (the default). Needs the kept
   /// permuted lower triangle; a simplicial analysis stays CHOLMOD's.
   void use_own_numeric(int threads) { own_threads_ = threads; }
+  /// The own numeric factorization's panels (SupernodalNumeric::set_panel_width), for benchmarks.
+  void set_panel_width(int width) {
+    numeric_.set_panel_width(width);
+    planned_generation_ = -1;
+  }
   int permuted_lower_builds() const { return permuted_.builds(); }
   /// x = A^-1 b with the last successful factorization; sys another CHOLMOD_* system if needed.
   Eigen::VectorXd solve(const Eigen::VectorXd& b, int sys = CHOLMOD_A);

@@ -1,22 +1,24 @@
 #pragma once
-// A supernodal LL' numeric factorization on CHOLMOD's symbolic analysis, whose independent
-// subtrees of supernodes several threads factorize at once.
+// A supernodal LL' numeric factorization on CHOLMOD's symbolic analysis, which several threads run
+// at once: independent subtrees of supernodes, and the panels of one wide supernode.
 //
 // CHOLMOD 3 parallelizes a supernodal factorization only inside BLAS, whose blocks are too small
 // here (two BLAS threads made it slower: bench/README.md, session 29), so a Newton pass on two
-// threads ran 1.05x faster per iteration than on one (session 28). The supernodal elimination tree
-// leaves room for more: at the main job's snapshot 45 its longest chain from a leaf to the root
-// holds 64 % of the factorization's flops (each supernode counted with the update it sends), at
-// snapshot 20 50 %.
+// threads ran 1.05x faster per iteration than on one (session 28). Independent subtrees alone gave
+// 1.1-1.2x (session 29): the supernodes at the top of the tree, which run one at a time, hold 75-85 %
+// of the flops at N = 500. So a supernode of at least 2 w columns is cut into panels of w to 2 w - 1
+// columns, and the panels are the unit of work.
 //
-// The algorithm is CHOLMOD's own (left-looking): a supernode gathers its columns of A, subtracts the
-// update of each descendant that has rows in its columns (dsyrk and dgemm), factorizes its diagonal
-// block (dpotrf) and solves for the rows below it (dtrsm). Here the descendants updating each
-// supernode are listed once per analysis, in ascending order, and applied in that order: a
-// supernode's values depend on its descendants' final values alone, never on which thread ran what
-// when, so the factor is the same bit for bit on any number of threads. It is not CHOLMOD's bits
-// (the order of the updates differs), and CHOLMOD's solves use it as their own. The workers are an
-// OpenMP team, the one the energy terms run on.
+// The algorithm is CHOLMOD's own (left-looking) between supernodes: a panel gathers its columns of
+// A and subtracts the update of each descendant supernode with rows in its columns (dsyrk, dgemm).
+// Inside a supernode it is right-looking: each panel then subtracts the update of every earlier
+// panel of its supernode, factorizes its diagonal block (dpotrf) and solves for the rows below it
+// (dtrsm). The updates a panel receives are listed once per analysis and applied in a fixed order
+// (descendants ascending, then its own supernode's earlier panels ascending): its values depend on
+// its inputs' final values alone, never on which thread ran what when, so the factor is the same
+// bit for bit on any number of threads. It is not CHOLMOD's bits (the order of the sums differs),
+// and CHOLMOD's solves use it as their own. The workers are an OpenMP team, the one the energy terms
+// run on.
 #include <cholmod.h>
 
 #include <vector>
@@ -27,8 +29,14 @@ enum class FactorStatus;
 
 class SupernodalNumeric {
  public:
+  /// Supernodes of at least twice this many columns are factorized in panels of width
+  /// [width, 2 width), so that several threads can share one (see the top of the file).
+  static constexpr int default_panel_width = 64;
+  /// Takes effect at the next plan; the bits depend on it, not on the threads.
+  void set_panel_width(int width) { panel_width_ = width < 1 ? 1 : width; }
+
   /// Lists, for L's supernodal symbolic structure (cholmod_analyze's), which descendants update
-  /// each supernode. Needed again after every analysis.
+  /// each panel. Needed again after every analysis.
   void plan(const cholmod_factor* L);
 
   /// L = chol(lower) in place of CHOLMOD's numeric factorization: lower = tril(P A P') for the
@@ -40,20 +48,34 @@ class SupernodalNumeric {
  private:
   struct Update {
     int d;      ///< the descendant supernode
-    int first;  ///< its first row (index into L->s) inside this supernode's columns
+    int first;  ///< its first row (index into L->s) inside this panel's columns
     int last;   ///< one past its last row there
   };
-  /// Returns 0, or 1 + the failed column of its diagonal block.
-  int factorize_supernode(int s, const cholmod_sparse* lower, cholmod_factor* L, std::vector<int>& map,
-                          std::vector<double>& work) const;
+  struct Workspace {
+    std::vector<int> map;      ///< row -> position in the current supernode
+    std::vector<double> work;  ///< one update block
+  };
+  /// A panel's work in the fixed order that makes its bits: A's columns and every descendant's
+  /// update (stage 0), then each earlier panel of its own supernode (stages 1 ... its index), then
+  /// its own diagonal block and the rows below it (the last stage).
+  int stages(int g) const { return g - panel_begin_[panel_super_[g]] + 2; }
+  /// Runs stage k of panel g: returns 0, or 1 + the failed column of the panel's diagonal block.
+  int run_stage(int g, int k, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const;
+  void gather_and_update(int g, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const;
+  void update_from_panel(int p, int g, cholmod_factor* L) const;
+  int factorize_panel(int g, cholmod_factor* L) const;
+  void factorize_in_parallel(const cholmod_sparse* lower, cholmod_factor* L, int workers, int& failed);
 
-  std::vector<std::vector<Update>> updates_;
-  std::vector<int> parent_;    ///< -1 at a root
-  std::vector<int> children_;  ///< per supernode
-  std::vector<int> super_;     ///< the supernodes' first columns, as planned for
-  std::size_t work_size_ = 0;  ///< the largest update block, in doubles
-  std::vector<std::vector<int>> maps_;      ///< per worker: row -> position in the current supernode
-  std::vector<std::vector<double>> works_;  ///< per worker: the update block
+  int panel_width_ = default_panel_width;
+  std::vector<int> super_;        ///< the supernodes' first columns, as planned for
+  std::vector<int> parent_;       ///< per supernode: -1 at a root
+  std::vector<int> children_;     ///< per supernode
+  std::vector<int> panel_begin_;  ///< per supernode: its first panel (one more entry: the count)
+  std::vector<int> panel_first_;  ///< per panel: its first column (one more entry: n)
+  std::vector<int> panel_super_;  ///< per panel: its supernode
+  std::vector<std::vector<Update>> updates_;  ///< per panel, in ascending order of descendant
+  std::size_t work_size_ = 0;                 ///< the largest update block, in doubles
+  std::vector<Workspace> workspaces_;         ///< per worker, kept from call to call
 };
 
 }  // namespace oedo::detail
