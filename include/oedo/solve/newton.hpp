@@ -76,10 +76,10 @@ struct NewtonOptions {
   /// passes 31.6 / 32.8 s without and 33.8 / 33.3 s with (bench/README.md, session 28).
   bool speculative_shifts = false;
   /// The supernodal factorizations' numeric part: 0 by CHOLMOD, n >= 1 by oedo's own
-  /// (solve/supernodal_numeric.hpp), independent subtrees of supernodes on n threads at once: the
-  /// same bits on any n, not CHOLMOD's. As fast as CHOLMOD's on one thread, 1.1-1.2x faster on two at
-  /// the main job's dense states (bench/README.md, session 29); equilibrate uses it from two
-  /// threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
+  /// (solve/supernodal_numeric.hpp), independent subtrees of supernodes and the panels of wide ones
+  /// on n threads at once: the same bits on any n, not CHOLMOD's. About 5 % slower than CHOLMOD's
+  /// on one thread, 1.3-2.0x faster on two at the main job's dense states (bench/README.md,
+  /// session 30); equilibrate uses it from two threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
   int factorization_threads = 0;
   /// What a run sets factorization_threads to for energy terms on `threads` threads: the same from
   /// two on, else 0 (CHOLMOD's: as fast on one thread, and the path runs have always taken).
