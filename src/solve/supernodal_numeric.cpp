@@ -173,7 +173,7 @@ FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_f
 
   // Each worker's map and update block, kept from call to call rather than allocated and zeroed at
   // each (the difference is within this machine's noise at N = 500: bench_kernels --own-numeric).
-  const int workers = threads <= 1 || ns < 2 ? 1 : threads;
+  const int workers = threads <= 1 || panel_begin_[ns] < 2 ? 1 : threads;  // panel_begin_[ns]: the panels
   if (static_cast<int>(workspaces_.size()) < workers) workspaces_.resize(workers);
   const std::size_t work_size = std::max<std::size_t>(work_size_, 1);
   for (int t = 0; t < workers; ++t) {

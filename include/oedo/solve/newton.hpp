@@ -79,7 +79,8 @@ struct NewtonOptions {
   /// (solve/supernodal_numeric.hpp), independent subtrees of supernodes and the panels of wide ones
   /// on n threads at once: the same bits on any n, not CHOLMOD's. About 5 % slower than CHOLMOD's
   /// on one thread, 1.3-2.0x faster on two at the main job's dense states (bench/README.md,
-  /// session 30); equilibrate uses it from two threads on. With speculative_shifts on, CHOLMOD's (the spare factorizations are CHOLMOD's).
+  /// session 30); equilibrate uses it from two threads on. With speculative_shifts on, CHOLMOD's
+  /// (the spare factorizations are CHOLMOD's).
   int factorization_threads = 0;
   /// What a run sets factorization_threads to for energy terms on `threads` threads: the same from
   /// two on, else 0 (CHOLMOD's: as fast on one thread, and the path runs have always taken).
