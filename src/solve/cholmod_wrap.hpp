@@ -87,7 +87,7 @@ class CholmodFactor {
   /// on that many threads, the same bits on any number; 0: CHOLMOD's (the default). Needs the kept
   /// permuted lower triangle; a simplicial analysis stays CHOLMOD's.
   void use_own_numeric(int threads) { own_threads_ = threads; }
-  /// The own numeric factorization's panels (SupernodalNumeric::set_panel_width), for benchmarks.
+  /// The own numeric factorization's panels (SupernodalNumeric::set_panel_width), for benchmarks and tests.
   void set_panel_width(int width) {
     numeric_.set_panel_width(width);
     planned_generation_ = -1;
