@@ -222,11 +222,11 @@ void SupernodalNumeric::factorize_in_parallel(const cholmod_sparse* lower, cholm
     if (k + 1 < stages(g)) return factorized(panel_begin_[s] + k - 1);
     return k < stages(g);
   };
-  auto offer = [&](int g) {  // with the lock held
-    if (!busy[g] && may_run(g)) {
-      busy[g] = 1;
-      ready.push_back(g);
-    }
+  auto offer = [&](int g) {  // with the lock held; true if g was queued
+    if (busy[g] || !may_run(g)) return false;
+    busy[g] = 1;
+    ready.push_back(g);
+    return true;
   };
   for (int s = ns - 1; s >= 0; --s)
     if (waiting[s] == 0)
@@ -255,11 +255,7 @@ void SupernodalNumeric::factorize_in_parallel(const cholmod_sparse* lower, cholm
         const int s = panel_super_[g];
         if (factorized(g)) {  // later panels of s may take its update
           bool notify = false;
-          for (int h = g + 1; h < panel_begin_[s + 1]; ++h) {
-            const std::size_t before = ready.size();
-            offer(h);
-            notify |= ready.size() != before;
-          }
+          for (int h = g + 1; h < panel_begin_[s + 1]; ++h) notify |= offer(h);
           if (g + 1 == panel_begin_[s + 1]) {  // the supernode is done
             ++done;
             if (parent_[s] >= 0 && --waiting[parent_[s]] == 0)
