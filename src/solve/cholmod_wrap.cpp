@@ -129,7 +129,7 @@ FactorStatus CholmodFactor::factorize(cholmod_sparse* a) {
   const int* perm = static_cast<const int*>(l_->Perm);
   cholmod_sparse* s = nullptr;
   if (keep_permuted_ && l_->is_super && a->stype > 0 && perm) {
-    s = permuted_.of(a, perm);
+    s = permuted_.of(a, perm, std::max(own_threads_, 1));  // the own factorization's threads, idle here
     if (!s) return FactorStatus::fatal;
   }
   if (s && own_threads_ > 0) {
@@ -367,20 +367,27 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
 
 void UpperBlockMatrix::fill(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
                             const std::vector<char>& pinned, const Eigen::VectorXd& diag_add) {
-  fill_upper(a_->get(), h, scale, pinned, diag_add);
+  fill_upper(a_->get(), h, scale, pinned, diag_add, threads_);
 }
 
 void fill_upper(cholmod_sparse* a, const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
-                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add) {
+                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add, int threads) {
   const int n = static_cast<int>(h.cols());
   const int* ap = static_cast<const int*>(a->p);
   const int* ai = static_cast<const int*>(a->i);
   double* ax = static_cast<double*>(a->x);
-  std::fill(ax, ax + ap[n], 0.0);
   auto is_pinned = [&](int d) { return !pinned.empty() && pinned[d]; };
   auto s = [&](int d) { return scale.size() > 0 ? scale[d] : 1.0; };
+  threads = std::max(threads, 1);
+  // Each column's entries are written by one thread alone, with the same arithmetic on any count.
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int c = 0; c < n; ++c) {
-    if (is_pinned(c)) continue;
+    std::fill(ax + ap[c], ax + ap[c + 1], 0.0);
+    double& diag = ax[ap[c + 1] - 1];  // rows are sorted and end at the diagonal
+    if (is_pinned(c)) {
+      diag = 1.0;
+      continue;
+    }
     // Both columns' rows are sorted and the pattern's hold h's: one walk down the pattern's column,
     // instead of a binary search per entry (2.5 % of a Newton pass, `perf`).
     const int *pos = ai + ap[c], *end = ai + ap[c + 1];
@@ -391,14 +398,7 @@ void fill_upper(cholmod_sparse* a, const Eigen::SparseMatrix<double>& h, const E
       while (pos + 1 < end && *pos < r) ++pos;
       ax[pos - ai] += s(r) * s(c) * it.value();
     }
-  }
-  // Rows are sorted and end at the diagonal.
-  for (int c = 0; c < n; ++c) {
-    double& diag = ax[ap[c + 1] - 1];
-    if (is_pinned(c))
-      diag = 1.0;
-    else if (diag_add.size() > 0)
-      diag += diag_add[c];
+    if (diag_add.size() > 0) diag += diag_add[c];
   }
 }
 

@@ -136,6 +136,8 @@ class UpperBlockMatrix {
   /// diagonal of pinned ones, plus diag_add on the diagonal of unpinned ones.
   void fill(const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
             const std::vector<char>& pinned, const Eigen::VectorXd& diag_add);
+  /// fill's columns on that many threads (the same values on any count).
+  void set_threads(int threads) { threads_ = threads > 1 ? threads : 1; }
 
   cholmod_sparse* get() { return a_ ? a_->get() : nullptr; }
   const cholmod_sparse* get() const { return a_ ? a_->get() : nullptr; }
@@ -145,10 +147,11 @@ class UpperBlockMatrix {
   std::vector<std::vector<int>> group_rows_;  ///< per group, the groups <= it that it touches
   std::vector<int> group_;
   std::unique_ptr<CholmodSparse> a_;
+  int threads_ = 1;
 };
 
 /// UpperBlockMatrix::fill into any matrix of that class's layout (a copy of its pattern).
 void fill_upper(cholmod_sparse* a, const Eigen::SparseMatrix<double>& h, const Eigen::VectorXd& scale,
-                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add);
+                const std::vector<char>& pinned, const Eigen::VectorXd& diag_add, int threads = 1);
 
 }  // namespace oedo::detail

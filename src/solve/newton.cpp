@@ -164,6 +164,7 @@ class Solver {
       speculation_ = std::make_unique<detail::ShiftSpeculation>();
     // The speculation's spare factorizations are CHOLMOD's: the taken ones must have the same bits.
     factor_.use_own_numeric(speculation_ ? 0 : opt_.factorization_threads);
+    matrix_.set_threads(speculation_ ? 1 : opt_.factorization_threads);
   }
 
   MinimizeSummary run();

@@ -66,12 +66,14 @@ bool PermutedLower::build(const cholmod_sparse* a, const int* perm) {
   return true;
 }
 
-cholmod_sparse* PermutedLower::of(const cholmod_sparse* a, const int* perm) {
+cholmod_sparse* PermutedLower::of(const cholmod_sparse* a, const int* perm, int threads) {
   if (!same_input(a, perm) && !build(a, perm)) return nullptr;
   const double* ax = static_cast<const double*>(a->x);
   double* lx = static_cast<double*>(lower_->x);
   const int* target = target_.data();
   const int nnz = static_cast<int>(target_.size());
+  threads = std::max(threads, 1);
+#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
   for (int k = 0; k < nnz; ++k)
     if (target[k] >= 0) lx[target[k]] = ax[k];
   return lower_;

@@ -23,8 +23,9 @@ class PermutedLower {
 
   /// tril(P A P') of a (square, upper: stype > 0, packed, sorted), (P A P')(i, j) = A(perm[i], perm[j]),
   /// with a's values; its pattern is rebuilt when a's pattern or perm differ from the last call's.
-  /// nullptr if CHOLMOD could not allocate it. Owned here, valid until the next call.
-  cholmod_sparse* of(const cholmod_sparse* a, const int* perm);
+  /// nullptr if CHOLMOD could not allocate it. Owned here, valid until the next call. The values
+  /// are copied on `threads` threads (each entry by one).
+  cholmod_sparse* of(const cholmod_sparse* a, const int* perm, int threads = 1);
 
   /// Pattern rebuilds so far (a test that the pattern is kept).
   int builds() const { return builds_; }

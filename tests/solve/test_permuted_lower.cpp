@@ -1,5 +1,6 @@
 // PermutedLower (src/solve/permuted_lower.hpp) inside CholmodFactor::factorize: the factor from the
-// kept tril(P A P') must be CHOLMOD's own bit for bit, and the pattern built once per input pattern.
+// kept tril(P A P') must be CHOLMOD's own bit for bit, the pattern built once per input pattern, and
+// the values (UpperBlockMatrix::fill's and the copy's) the same on one and two threads.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCore>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "solve/cholmod_wrap.hpp"
+#include "solve/permuted_lower.hpp"
 #include "support/supernodal_factorization.hpp"
 
 namespace oedo::detail {
@@ -66,6 +68,47 @@ TEST(PermutedLower, RebuildsForANewPatternAndReportsAnIndefiniteMatrix) {
     EXPECT_EQ(factor.factorize(matrix.get()), FactorStatus::not_positive_definite);
   }
   EXPECT_EQ(factor.permuted_lower_builds(), 2);
+}
+
+// Newton fills A and copies it into tril(P A P') on the own factorization's threads: the values
+// must be the one-thread values bit for bit, pinned dofs included (1 on the diagonal, 0 elsewhere).
+TEST(PermutedLower, FillsAndCopiesTheSameValuesOnTwoThreads) {
+  const Eigen::SparseMatrix<double> h = testing::grid_laplacian_upper(10);
+  const int n = static_cast<int>(h.rows());
+  CholmodCommon common(true);
+  UpperBlockMatrix matrix(common.get());
+  std::vector<int> group(n);
+  for (int d = 0; d < n; ++d) group[d] = d;
+  matrix.update_pattern(h, group);
+  std::vector<char> pinned(n, 0);
+  for (int d = 0; d < n; d += 7) pinned[d] = 1;
+  const Eigen::VectorXd scale = Eigen::VectorXd::LinSpaced(n, 0.5, 2.0);
+  const Eigen::VectorXd shift = Eigen::VectorXd::LinSpaced(n, 1e-3, 1.0);
+  std::vector<int> perm(n);
+  for (int d = 0; d < n; ++d) perm[d] = (d * 37) % n;  // 37 and 1000 are coprime: a permutation
+  auto values = [](const cholmod_sparse* a) {
+    const auto* x = static_cast<const double*>(a->x);
+    const auto* p = static_cast<const int*>(a->p);
+    return std::vector<double>(x, x + p[a->ncol]);
+  };
+  std::vector<double> filled[2], copied[2];
+  for (const int threads : {1, 2}) {
+    matrix.set_threads(threads);
+    matrix.fill(h, scale, pinned, shift);
+    filled[threads - 1] = values(matrix.get());
+    PermutedLower lower(common.get());
+    copied[threads - 1] = values(lower.of(matrix.get(), perm.data(), threads));
+  }
+  ASSERT_EQ(filled[0].size(), filled[1].size());
+  EXPECT_EQ(std::memcmp(filled[0].data(), filled[1].data(), sizeof(double) * filled[0].size()), 0);
+  ASSERT_EQ(copied[0].size(), copied[1].size());
+  EXPECT_EQ(std::memcmp(copied[0].data(), copied[1].data(), sizeof(double) * copied[0].size()), 0);
+  const cholmod_sparse* a = matrix.get();
+  const auto* ap = static_cast<const int*>(a->p);
+  const auto* ai = static_cast<const int*>(a->i);
+  for (int c = 0; c < n; c += 7)
+    for (int k = ap[c]; k < ap[c + 1]; ++k) EXPECT_EQ(filled[1][k], ai[k] == c ? 1.0 : 0.0) << "pinned column " << c;
+  EXPECT_EQ(filled[1][ap[2] - 1], scale[1] * scale[1] * h.coeff(1, 1) + shift[1]);
 }
 
 }  // namespace
