@@ -303,9 +303,13 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
                                       const std::vector<std::pair<int, int>>& reserved) {
   const int n = static_cast<int>(h.cols());
   const int n_groups = n > 0 ? group.back() + 1 : 0;
-  std::vector<std::vector<int>> rows(n_groups);
+  // Called at every Newton iteration: the per-group lists are kept from call to call (their
+  // allocations were a visible share of a pass's malloc and free).
+  std::vector<std::vector<int>>& rows = scratch_rows_;
+  rows.resize(n_groups);
   std::vector<int> seen(n_groups, -1);
   for (int g = 0; g < n_groups; ++g) {
+    rows[g].clear();
     rows[g].push_back(g);  // the diagonal block always, so the shift has somewhere to go
     seen[g] = g;
   }
@@ -329,20 +333,25 @@ bool UpperBlockMatrix::update_pattern(const Eigen::SparseMatrix<double>& h, cons
   if (a_ && group == group_) {
     // Contacts open and close from one iteration to the next: a pattern that only grows keeps
     // the symbolic analysis, as long as the blocks held for absent contacts stay few.
-    std::size_t needed = 0, merged = 0;
+    std::size_t needed = 0, held = 0;
+    bool covered = true;  // the kept pattern holds every block h needs: the union is the kept one
+    for (int g = 0; g < n_groups; ++g) {
+      needed += rows[g].size();
+      held += group_rows_[g].size();
+      covered = covered && std::includes(group_rows_[g].begin(), group_rows_[g].end(), rows[g].begin(), rows[g].end());
+    }
+    if (covered && static_cast<double>(held) <= kPatternSlack * static_cast<double>(needed)) return false;
+    std::size_t merged = 0;
     std::vector<std::vector<int>> both(n_groups);
     for (int g = 0; g < n_groups; ++g) {
       std::set_union(rows[g].begin(), rows[g].end(), group_rows_[g].begin(), group_rows_[g].end(),
                      std::back_inserter(both[g]));
-      needed += rows[g].size();
       merged += both[g].size();
     }
-    const bool within_slack = static_cast<double>(merged) <= kPatternSlack * static_cast<double>(needed);
-    if (within_slack && both == group_rows_) return false;
-    if (within_slack) rows = std::move(both);
+    if (static_cast<double>(merged) <= kPatternSlack * static_cast<double>(needed)) rows = std::move(both);
   }
 
-  group_rows_ = std::move(rows);
+  group_rows_.swap(rows);  // rows keeps the old lists' allocations for the next call
   group_ = group;
   std::vector<int> first(n_groups + 1, n);
   for (int d = n - 1; d >= 0; --d) first[group[d]] = d;

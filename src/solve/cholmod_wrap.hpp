@@ -145,6 +145,7 @@ class UpperBlockMatrix {
  private:
   cholmod_common* c_;
   std::vector<std::vector<int>> group_rows_;  ///< per group, the groups <= it that it touches
+  std::vector<std::vector<int>> scratch_rows_;  ///< update_pattern's lists, kept for their allocations
   std::vector<int> group_;
   std::unique_ptr<CholmodSparse> a_;
   int threads_ = 1;
