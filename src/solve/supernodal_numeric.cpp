@@ -1,10 +1,10 @@
 #include "supernodal_numeric.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <condition_variable>
 #include <mutex>
-
-#include <omp.h>
 
 #include "cholmod_wrap.hpp"
 
@@ -68,8 +68,7 @@ void SupernodalNumeric::plan(const cholmod_factor* L) {
   }
 }
 
-void SupernodalNumeric::gather_and_update(int g, const cholmod_sparse* lower, cholmod_factor* L,
-                                          Workspace& w) const {
+void SupernodalNumeric::gather_and_update(int g, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const {
   const int* pi = static_cast<const int*>(L->pi);
   const int* px = static_cast<const int*>(L->px);
   const int* ls = static_cast<const int*>(L->s);
@@ -149,8 +148,7 @@ int SupernodalNumeric::factorize_panel(int g, cholmod_factor* L) const {
   return 0;
 }
 
-int SupernodalNumeric::run_stage(int g, int k, const cholmod_sparse* lower, cholmod_factor* L,
-                                 Workspace& w) const {
+int SupernodalNumeric::run_stage(int g, int k, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const {
   if (k == 0) {
     gather_and_update(g, lower, L, w);
     return 0;
@@ -165,8 +163,7 @@ int SupernodalNumeric::run_stage(int g, int k, const cholmod_sparse* lower, chol
 FactorStatus SupernodalNumeric::factorize(const cholmod_sparse* lower, cholmod_factor* L, cholmod_common* c,
                                           int threads) {
   if (!L->is_super || static_cast<int>(L->nsuper) + 1 != static_cast<int>(super_.size())) return FactorStatus::fatal;
-  if (L->xtype == CHOLMOD_PATTERN && !cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, L, c))
-    return FactorStatus::fatal;
+  if (L->xtype == CHOLMOD_PATTERN && !cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, L, c)) return FactorStatus::fatal;
   L->is_ll = 1;
   const int n = static_cast<int>(L->n), ns = static_cast<int>(L->nsuper);
   int failed = n;  // the smallest failed column found
@@ -209,11 +206,11 @@ void SupernodalNumeric::factorize_in_parallel(const cholmod_sparse* lower, cholm
   const int ns = static_cast<int>(super_.size()) - 1, np = panel_begin_[ns];
   std::mutex mutex;
   std::condition_variable changed;
-  std::vector<int> ready;                  // panels whose next stage may run, none of them running
-  std::vector<int> next(np, 0);            // per panel: its next stage
-  std::vector<char> busy(np, 0);           // per panel: in `ready` or running
-  std::vector<int> waiting(children_);     // per supernode: children not yet done
-  int done = 0;                            // supernodes
+  std::vector<int> ready;               // panels whose next stage may run, none of them running
+  std::vector<int> next(np, 0);         // per panel: its next stage
+  std::vector<char> busy(np, 0);        // per panel: in `ready` or running
+  std::vector<int> waiting(children_);  // per supernode: children not yet done
+  int done = 0;                         // supernodes
   bool stop = false;
   auto factorized = [&](int p) { return next[p] == stages(p); };
   auto may_run = [&](int g) {

@@ -67,12 +67,12 @@ class SupernodalNumeric {
   void factorize_in_parallel(const cholmod_sparse* lower, cholmod_factor* L, int workers, int& failed);
 
   int panel_width_ = default_panel_width;
-  std::vector<int> super_;        ///< the supernodes' first columns, as planned for
-  std::vector<int> parent_;       ///< per supernode: -1 at a root
-  std::vector<int> children_;     ///< per supernode
-  std::vector<int> panel_begin_;  ///< per supernode: its first panel (one more entry: the count)
-  std::vector<int> panel_first_;  ///< per panel: its first column (one more entry: n)
-  std::vector<int> panel_super_;  ///< per panel: its supernode
+  std::vector<int> super_;                    ///< the supernodes' first columns, as planned for
+  std::vector<int> parent_;                   ///< per supernode: -1 at a root
+  std::vector<int> children_;                 ///< per supernode
+  std::vector<int> panel_begin_;              ///< per supernode: its first panel (one more entry: the count)
+  std::vector<int> panel_first_;              ///< per panel: its first column (one more entry: n)
+  std::vector<int> panel_super_;              ///< per panel: its supernode
   std::vector<std::vector<Update>> updates_;  ///< per panel, in ascending order of descendant
   std::size_t work_size_ = 0;                 ///< the largest update block, in doubles
   std::vector<Workspace> workspaces_;         ///< per worker, kept from call to call
