@@ -68,24 +68,29 @@ void SupernodalNumeric::plan(const cholmod_factor* L) {
   }
 }
 
+SupernodalNumeric::PanelBlock SupernodalNumeric::panel_block(int g, cholmod_factor* L) const {
+  const int* pi = static_cast<const int*>(L->pi);
+  const int* px = static_cast<const int*>(L->px);
+  const int s = panel_super_[g];
+  return {static_cast<double*>(L->x) + px[s], pi[s + 1] - pi[s], panel_first_[g] - super_[s],
+          panel_first_[g + 1] - panel_first_[g]};
+}
+
 void SupernodalNumeric::gather_and_update(int g, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const {
   const int* pi = static_cast<const int*>(L->pi);
   const int* px = static_cast<const int*>(L->px);
   const int* ls = static_cast<const int*>(L->s);
-  double* const lx = static_cast<double*>(L->x);
-  const int s = panel_super_[g], k1 = super_[s];
-  const int q1 = panel_first_[g], q2 = panel_first_[g + 1];
-  const int psi = pi[s], nsrow = pi[s + 1] - psi;
-  double* const block = lx + px[s];  // the supernode's nsrow x nscol, column-major
-  double* const panel = block + static_cast<std::size_t>(q1 - k1) * nsrow;
+  const double* const lx = static_cast<const double*>(L->x);
+  const PanelBlock b = panel_block(g, L);
+  const int s = panel_super_[g], k1 = super_[s], psi = pi[s];
 
-  for (int i = 0; i < nsrow; ++i) w.map[ls[psi + i]] = i;
-  std::fill(panel, panel + static_cast<std::size_t>(nsrow) * (q2 - q1), 0.0);
+  for (int i = 0; i < b.ld; ++i) w.map[ls[psi + i]] = i;
+  std::fill(b.column(b.offset), b.column(b.offset + b.width), 0.0);
   const int* ap = static_cast<const int*>(lower->p);
   const int* ai = static_cast<const int*>(lower->i);
   const double* ax = static_cast<const double*>(lower->x);
-  for (int j = q1; j < q2; ++j) {
-    double* const column = block + static_cast<std::size_t>(j - k1) * nsrow;
+  for (int j = k1 + b.offset; j < k1 + b.offset + b.width; ++j) {
+    double* const column = b.column(j - k1);
     for (int p = ap[j]; p < ap[j + 1]; ++p) column[w.map[ai[p]]] += ax[p];
   }
 
@@ -103,7 +108,7 @@ void SupernodalNumeric::gather_and_update(int g, const cholmod_sparse* lower, ch
       dgemm_("N", "T", &below, &ndrow1, &ndcol, &one, rows + ndrow1, &ndrow, rows, &ndrow, &zero, c + ndrow1, &ndrow2);
     }
     for (int jj = 0; jj < ndrow1; ++jj) {
-      double* const column = block + static_cast<std::size_t>(ls[u.first + jj] - k1) * nsrow;
+      double* const column = b.column(ls[u.first + jj] - k1);
       const double* const update = c + static_cast<std::size_t>(jj) * ndrow2;
       for (int ii = jj; ii < ndrow2; ++ii) column[w.map[ls[u.first + ii]]] -= update[ii];
     }
@@ -111,39 +116,29 @@ void SupernodalNumeric::gather_and_update(int g, const cholmod_sparse* lower, ch
 }
 
 void SupernodalNumeric::update_from_panel(int p, int g, cholmod_factor* L) const {
-  const int* pi = static_cast<const int*>(L->pi);
-  const int* px = static_cast<const int*>(L->px);
-  const int s = panel_super_[g], k1 = super_[s];
-  const int nsrow = pi[s + 1] - pi[s];
-  double* const block = static_cast<double*>(L->x) + px[s];
-  const int p1 = panel_first_[p], wp = panel_first_[p + 1] - p1;
-  const int q1 = panel_first_[g], wq = panel_first_[g + 1] - q1;
-  const int rows = nsrow - (q1 - k1);  // from the panel's diagonal down
-  const double* const a = block + static_cast<std::size_t>(p1 - k1) * nsrow + (q1 - k1);
-  double* const c = block + static_cast<std::size_t>(q1 - k1) * nsrow + (q1 - k1);
+  const PanelBlock b = panel_block(g, L);
+  const int wp = panel_block(p, L).width, rows = b.rows_from_diagonal();
+  const double* const a = b.column(panel_first_[p] - super_[panel_super_[g]]) + b.offset;  // L(b's rows, p)
+  double* const c = b.diagonal();
   const double minus_one = -1.0, one = 1.0;
-  dsyrk_("L", "N", &wq, &wp, &minus_one, a, &nsrow, &one, c, &nsrow);
-  if (rows > wq) {
-    const int below = rows - wq;
-    dgemm_("N", "T", &below, &wq, &wp, &minus_one, a + wq, &nsrow, a, &nsrow, &one, c + wq, &nsrow);
+  dsyrk_("L", "N", &b.width, &wp, &minus_one, a, &b.ld, &one, c, &b.ld);
+  if (rows > b.width) {
+    const int below = rows - b.width;
+    dgemm_("N", "T", &below, &b.width, &wp, &minus_one, a + b.width, &b.ld, a, &b.ld, &one, c + b.width, &b.ld);
   }
 }
 
 int SupernodalNumeric::factorize_panel(int g, cholmod_factor* L) const {
-  const int* pi = static_cast<const int*>(L->pi);
-  const int* px = static_cast<const int*>(L->px);
-  const int s = panel_super_[g], k1 = super_[s];
-  const int nsrow = pi[s + 1] - pi[s];
-  const int q1 = panel_first_[g], wq = panel_first_[g + 1] - q1;
-  const int rows = nsrow - (q1 - k1);
-  double* const diagonal = static_cast<double*>(L->x) + px[s] + static_cast<std::size_t>(q1 - k1) * nsrow + (q1 - k1);
+  const PanelBlock b = panel_block(g, L);
+  const int rows = b.rows_from_diagonal();
+  double* const diagonal = b.diagonal();
   int info = 0;
-  dpotrf_("L", &wq, diagonal, &nsrow, &info);
+  dpotrf_("L", &b.width, diagonal, &b.ld, &info);
   if (info != 0) return info > 0 ? info : 1;
-  if (rows > wq) {
-    const int below = rows - wq;
+  if (rows > b.width) {
+    const int below = rows - b.width;
     const double one = 1.0;
-    dtrsm_("R", "L", "T", "N", &below, &wq, &one, diagonal, &nsrow, diagonal + wq, &nsrow);
+    dtrsm_("R", "L", "T", "N", &below, &b.width, &one, diagonal, &b.ld, diagonal + b.width, &b.ld);
   }
   return 0;
 }

@@ -21,6 +21,7 @@
 // run on.
 #include <cholmod.h>
 
+#include <cstddef>
 #include <vector>
 
 namespace oedo::detail {
@@ -59,6 +60,17 @@ class SupernodalNumeric {
   /// update (stage 0), then each earlier panel of its own supernode (stages 1 ... its index), then
   /// its own diagonal block and the rows below it (the last stage).
   int stages(int g) const { return g - panel_begin_[panel_super_[g]] + 2; }
+  /// Where a panel lies in its supernode's block of L (column-major, nsrow x nscol).
+  struct PanelBlock {
+    double* supernode;  ///< the supernode's block
+    int ld;             ///< its rows (nsrow), the leading dimension
+    int offset;         ///< the panel's first column inside the supernode, and its diagonal's row
+    int width;          ///< the panel's columns
+    double* column(int j) const { return supernode + static_cast<std::size_t>(j) * ld; }
+    double* diagonal() const { return column(offset) + offset; }
+    int rows_from_diagonal() const { return ld - offset; }
+  };
+  PanelBlock panel_block(int g, cholmod_factor* L) const;
   /// Runs stage k of panel g: returns 0, or 1 + the failed column of the panel's diagonal block.
   int run_stage(int g, int k, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const;
   void gather_and_update(int g, const cholmod_sparse* lower, cholmod_factor* L, Workspace& w) const;
